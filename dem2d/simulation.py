@@ -1,0 +1,102 @@
+"""The context every style receives (LAMMPS's ``LAMMPS`` + ``Pointers``).
+
+A ``Simulation`` owns one of each subsystem and the screen/log streams.  Styles
+reach everything through it: ``sim.atom``, ``sim.domain``, ``sim.comm``,
+``sim.neighbor``, ``sim.force``, ``sim.modify``, ``sim.output``, ``sim.update``,
+``sim.group``, ``sim.variable``, ``sim.input``.
+"""
+
+import sys
+
+from mpi4py import MPI
+
+from .errors import DemError
+
+
+class Simulation:
+    def __init__(self, world=None, screen=sys.stdout, logname="log.dem2d",
+                 echo=None, cli_vars=()):
+        from .atom import Atom
+        from .comm import Comm
+        from .domain import Domain
+        from .force import Force
+        from .group import Group
+        from .input import Input
+        from .modify import Modify
+        from .neighbor import Neighbor
+        from .output import Output
+        from .timer import Timer
+        from .update import Update
+        from .variable import Variable
+
+        self.world = world if world is not None else MPI.COMM_WORLD
+        self.me = self.world.Get_rank()
+        self.nprocs = self.world.Get_size()
+        self.screen = screen if self.me == 0 else None
+        self.logfile = None
+        if self.me == 0 and logname not in (None, "none"):
+            self.open_log(logname)
+        self.units = None  # set by `units`; LAMMPS default is lj
+        self.dimension = 3
+        self.timer = Timer(self)
+        self.variable = Variable(self)
+        self.input = Input(self)
+        if echo is not None:
+            self.input.set_echo(echo)
+        for name, values in cli_vars:
+            self.variable.set_from_cli(name, values)
+        self.atom = Atom(self)
+        self.domain = Domain(self)
+        self.comm = Comm(self)
+        self.group = Group(self)
+        self.neighbor = Neighbor(self)
+        self.force = Force(self)
+        self.modify = Modify(self)
+        self.output = Output(self)
+        self.update = Update(self)
+        from . import units as _units
+        _units.set_units(self, "lj")
+
+    # ---- screen and log -------------------------------------------------
+    def open_log(self, path, append=False):
+        """Switch the log file (LAMMPS ``log`` command / ``-log``)."""
+        if self.me != 0:
+            return
+        if self.logfile is not None:
+            self.logfile.close()
+            self.logfile = None
+        if path in (None, "none"):
+            return
+        try:
+            self.logfile = open(path, "a" if append else "w", buffering=1)
+        except OSError as exc:
+            raise DemError(f"Cannot open logfile {path}: {exc.strerror}")
+
+    def message(self, text, screen=True, log=True):
+        """Print a line on rank 0 to the screen and/or the log file."""
+        if self.me != 0:
+            return
+        if screen and self.screen is not None:
+            self.screen.write(text + "\n")
+        if log and self.logfile is not None:
+            self.logfile.write(text + "\n")
+
+    def warning(self, text):
+        self.message(f"WARNING: {text}")
+
+    def flush(self):
+        for stream in (self.screen, self.logfile):
+            if stream is not None:
+                stream.flush()
+
+    def close(self):
+        self.output.close()
+        self.flush()
+        if self.logfile is not None:
+            self.logfile.close()
+            self.logfile = None
+
+    # ---- helpers used by many styles -----------------------------------
+    def require_box(self, what):
+        if not self.domain.box_exist:
+            raise DemError(f"{what} command before simulation box is defined")
