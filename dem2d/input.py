@@ -343,10 +343,14 @@ class Input:
                                collective=False) from None
 
     def _quit(self, args):
-        if len(args) > 1 or (args and not args[0].lstrip("-").isdigit()):
+        try:
+            status = int(args[0]) if args else 0
+        except ValueError:
+            status = None
+        if len(args) > 1 or status is None:
             raise DemError("Illegal quit command: expected an optional integer status")
         self.stop = True
-        self.exit_status = int(args[0]) if args else 0
+        self.exit_status = status
 
     def _variable(self, args):
         if len(args) >= 3 and args[1] == "string":

@@ -18,9 +18,9 @@ import numpy as np
 
 from .errors import DemError
 
-# Bare words that name per-atom quantities in atom-style formulas.
+# Bare words that name per-atom quantities (``sim.atom.peratom``) in atom-style formulas.
 ATOM_WORDS = frozenset(
-    "id type mol mass x y z vx vy vz fx fy fz".split())
+    "id type mol mass radius x y z vx vy vz fx fy fz".split())
 
 _CONSTANTS = {"PI": math.pi, "on": 1.0, "off": 0.0, "true": 1.0,
               "false": 0.0, "yes": 1.0, "no": 0.0}
@@ -566,11 +566,8 @@ class Variable:
 
     def _style_value(self, kind, ident, index, peratom):
         modify = self.sim.modify
-        what = "compute" if kind == "c" else "fix"
         obj = (modify.get_compute if kind == "c" else modify.get_fix)(ident)
         label = f"{kind}_{ident}"
-        if obj is None:
-            raise DemError(f"Invalid {what} ID in variable formula: {label}")
         if peratom:
             data = np.asarray(obj.peratom(), dtype=float)
             if index is None:
