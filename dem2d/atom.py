@@ -1,0 +1,113 @@
+"""Per-rod arrays (structure of arrays) and the bookkeeping around them.
+
+The first ``nlocal`` entries are owned rods, the next ``nghost`` are ghosts.
+Arrays grow in chunks; anything holding an array must re-read it from ``Atom``
+after a call that may grow (``grow``), as in LAMMPS.  ``x`` and ``v`` are
+``(n, 2)``; ``omega`` and ``torque`` are the z components only (2D).
+"""
+
+import numpy as np
+
+from .errors import DemError
+
+# name: (dtype, columns); columns 0 means a 1-D array
+PERATOM = {
+    "tag": (np.int64, 0),
+    "type": (np.int32, 0),
+    "mask": (np.int32, 0),
+    "image": (np.int32, 2),
+    "x": (np.float64, 2),
+    "v": (np.float64, 2),
+    "f": (np.float64, 2),
+    "molecule": (np.int64, 0),
+    "rmass": (np.float64, 0),
+    "radius": (np.float64, 0),
+    "omega": (np.float64, 0),
+    "torque": (np.float64, 0),
+    "line": (np.int32, 0),
+}
+
+CHUNK = 1024
+
+
+class Atom:
+    def __init__(self, sim):
+        self.sim = sim
+        self.style = None
+        self.avec = None
+        self.nlocal = 0
+        self.nghost = 0
+        self.nmax = 0
+        self.natoms = 0          # global count
+        self.ntypes = 0
+        self.tag_enable = True
+        self.extra = []          # fixes carrying per-atom state (history, ...)
+        for name, (dtype, cols) in PERATOM.items():
+            setattr(self, name, np.zeros((0, cols) if cols else 0, dtype))
+        self.type_thickness = None   # per-type rod thickness (granular styles)
+
+    # ---- storage -------------------------------------------------------
+    def grow(self, n):
+        """Make room for at least ``n`` atoms in every per-atom array."""
+        if n <= self.nmax:
+            return
+        nmax = max(n, self.nmax + self.nmax // 2, CHUNK)
+        for name in PERATOM:
+            old = getattr(self, name)
+            shape = (nmax,) + old.shape[1:]
+            new = np.zeros(shape, old.dtype)
+            new[: len(old)] = old
+            setattr(self, name, new)
+        self.nmax = nmax
+        for fix in self.extra:
+            fix.grow_arrays(nmax)
+
+    @property
+    def nall(self):
+        return self.nlocal + self.nghost
+
+    def set_style(self, name):
+        from .atom_vec_line import AtomVecLine
+        if name != "line":
+            raise DemError(f"Unknown atom style {name} (dem2d supports: line)")
+        if self.sim.dimension != 2:
+            raise DemError("Atom_style line can only be used in 2d simulations")
+        self.style = name
+        self.avec = AtomVecLine(self)
+
+    # ---- global information ---------------------------------------------
+    def count_global(self):
+        self.natoms = int(self.sim.world.allreduce(self.nlocal))
+        return self.natoms
+
+    def map_tags(self, tags):
+        """Local indices (owned) of the given global tags, -1 where absent."""
+        order = np.argsort(self.tag[: self.nlocal], kind="stable")
+        sorted_tags = self.tag[: self.nlocal][order]
+        pos = np.searchsorted(sorted_tags, tags)
+        pos = np.minimum(pos, max(self.nlocal - 1, 0))
+        found = (self.nlocal > 0) & (sorted_tags[pos] == tags) if self.nlocal else \
+            np.zeros(len(tags), bool)
+        return np.where(found, order[pos], -1)
+
+    def peratom(self, word):
+        """Owned per-atom values by LAMMPS name (used by atom-style variables)."""
+        n = self.nlocal
+        avec = self.avec
+        simple = {"id": self.tag, "type": self.type, "mol": self.molecule,
+                  "mass": self.rmass, "radius": self.radius,
+                  "omegaz": self.omega, "tqz": self.torque}
+        if word in simple:
+            return simple[word][:n].astype(np.float64)
+        vec = {"x": (self.x, 0), "y": (self.x, 1), "vx": (self.v, 0),
+               "vy": (self.v, 1), "fx": (self.f, 0), "fy": (self.f, 1)}
+        if word in vec:
+            arr, col = vec[word]
+            return arr[:n, col].copy()
+        if word in ("z", "vz", "fz"):
+            return np.zeros(n)
+        if avec is not None:
+            value = avec.property(word, n)
+            if value is not None:
+                return value
+        raise DemError(f"Invalid per-atom keyword {word}")

@@ -1,0 +1,126 @@
+"""Command line: ``dem2d [SCRIPT] [-in SCRIPT] [-var NAME V...] [-log F|none]
+[-screen F|none] [-echo MODE]``, as LAMMPS's ``lmp``.
+
+Errors print one ``ERROR: ... (file:line)`` line and exit non-zero; a Python
+traceback appears only with ``DEM2D_DEBUG=1``.
+"""
+
+import os
+import sys
+import traceback
+
+from .errors import DemError
+
+USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
+             [-screen FILE|none] [-echo none|screen|log|both] [-h]
+With no script, dem2d runs its default scene (a granular-free line/lj rod gas)."""
+
+
+def parse_args(argv):
+    opts = dict(script=None, vars=[], log="log.dem2d", screen="stdout", echo=None)
+    i = 0
+    flags = {"-in": "script", "-i": "script", "-log": "log", "-l": "log",
+             "-screen": "screen", "-sc": "screen", "-echo": "echo", "-e": "echo"}
+    while i < len(argv):
+        word = argv[i]
+        if word in ("-h", "-help", "--help"):
+            print(USAGE)
+            sys.exit(0)
+        if word in flags:
+            if i + 1 >= len(argv):
+                raise DemError(f"Invalid command-line argument: {word} needs a value")
+            opts[flags[word]] = argv[i + 1]
+            i += 2
+        elif word in ("-var", "-v"):
+            if i + 2 > len(argv):
+                raise DemError("Invalid command-line argument: -var needs NAME VALUE")
+            name = argv[i + 1]
+            j = i + 2
+            values = []
+            while j < len(argv) and not argv[j].startswith("-"):
+                values.append(argv[j])
+                j += 1
+            if not values:
+                raise DemError(f"Invalid command-line argument: -var {name} needs a value")
+            opts["vars"].append((name, values))
+            i = j
+        elif word.startswith("-") and len(word) > 1:
+            raise DemError(f"Invalid command-line argument: {word}")
+        elif opts["script"] is None:
+            opts["script"] = word
+            i += 1
+        else:
+            raise DemError(f"Invalid command-line argument: {word}")
+    if opts["echo"] not in (None, "none", "screen", "log", "both"):
+        raise DemError(f"Invalid -echo value {opts['echo']}")
+    return opts
+
+
+def default_scene():
+    from importlib.resources import files
+    base = files("dem2d.inputs")
+    return str(base / "in.rods"), [("datafile", [str(base / "data.rods")])]
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    sim = None
+    try:
+        from mpi4py import MPI
+        world = MPI.COMM_WORLD
+        opts = parse_args(argv)
+        from . import styles  # noqa: F401  (registers every style)
+        from .simulation import Simulation
+        script = opts["script"]
+        extra_vars = []
+        if script is None:
+            script, extra_vars = default_scene()
+        screen = sys.stdout
+        if opts["screen"] == "none":
+            screen = None
+        elif opts["screen"] != "stdout" and world.Get_rank() == 0:
+            screen = open(opts["screen"], "w", buffering=1)
+        sim = Simulation(world=world, screen=screen, logname=opts["log"],
+                         echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
+        from . import __version__
+        sim.message(f"dem2d ({__version__})")
+        if not os.path.exists(script):
+            raise DemError(f"Cannot open input script {script}: No such file or directory")
+        sim.input.file(script)
+        sim.close()
+        return getattr(sim.input, "exit_status", 0) or 0
+    except DemError as err:
+        return _fail(sim, err.line(), getattr(err, "command", None), err.collective)
+    except KeyboardInterrupt:
+        return _fail(sim, "ERROR: interrupted", None, False)
+    except Exception as exc:  # an internal error is still reported as one line
+        if os.environ.get("DEM2D_DEBUG") == "1":
+            traceback.print_exc()
+        where = sim.input.where() if sim is not None else None
+        loc = f" ({where[0]}:{where[1]})" if where else ""
+        return _fail(sim, f"ERROR: internal error: {type(exc).__name__}: {exc}{loc}",
+                     None, False)
+
+
+def _fail(sim, line, command, collective):
+    from mpi4py import MPI
+    world = MPI.COMM_WORLD
+    if os.environ.get("DEM2D_DEBUG") == "1" and sys.exc_info()[0] is not None:
+        traceback.print_exc()
+    if world.Get_rank() == 0 or not collective:
+        text = line + (f"\nLast input line: {command}" if command else "")
+        sys.stdout.flush()
+        print(text, file=sys.stderr, flush=True)
+        if sim is not None and sim.logfile is not None:
+            sim.logfile.write(text + "\n")
+    if sim is not None:
+        sim.output.close()
+        if sim.logfile is not None:
+            sim.logfile.close()
+    if not collective and world.Get_size() > 1:
+        world.Abort(1)
+    return 1
+
+
+def entry():
+    sys.exit(main())

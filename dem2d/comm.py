@@ -1,0 +1,244 @@
+"""MPI decomposition and ghost traffic (LAMMPS's CommBrick), 2D.
+
+A Px x Py Cartesian grid of equal subdomains.  ``exchange`` migrates owned rods
+whose centres left the subdomain; ``borders`` builds ghosts as a sequence of
+swaps (per dimension, per hop, left then right); ``forward_comm`` replays the
+swaps to refresh ghost x and theta (and v, omega with ``comm_modify vel yes``);
+``reverse_comm`` replays them backwards to sum ghost forces and torques onto
+their owners.  One rank runs the same swaps, sending to itself without MPI.
+"""
+
+import math
+
+import numpy as np
+from mpi4py import MPI
+
+from .errors import DemError
+
+
+class Swap:
+    __slots__ = ("sendproc", "recvproc", "sendlist", "shift", "first", "nrecv")
+
+    def __init__(self, sendproc, recvproc, sendlist, shift, first, nrecv):
+        self.sendproc = sendproc
+        self.recvproc = recvproc
+        self.sendlist = sendlist
+        self.shift = shift
+        self.first = first
+        self.nrecv = nrecv
+
+
+class Comm:
+    def __init__(self, sim):
+        self.sim = sim
+        self.world = sim.world
+        self.me = sim.me
+        self.nprocs = sim.nprocs
+        self.user_procgrid = [0, 0]
+        self.ghost_velocity = False
+        self.cutghostuser = 0.0
+        self.procgrid = None
+        self.swaps = []
+        self.cutghost = 0.0
+
+    # ---- commands --------------------------------------------------------
+    def set_processors(self, args):
+        if len(args) < 2:
+            raise DemError("Illegal processors command")
+        grid = []
+        for word in args[:2]:
+            if word == "*":
+                grid.append(0)
+            else:
+                try:
+                    grid.append(int(word))
+                except ValueError:
+                    raise DemError(f"Illegal processors value {word}")
+                if grid[-1] < 1:
+                    raise DemError("Illegal processors value {word}")
+        if len(args) >= 3 and args[2] not in ("1", "*"):
+            raise DemError("Processors z must be 1 for 2d simulation")
+        self.user_procgrid = grid
+
+    def modify_params(self, args):
+        i = 0
+        while i < len(args):
+            key = args[i]
+            if i + 1 >= len(args):
+                raise DemError(f"Illegal comm_modify command: {key} needs a value")
+            val = args[i + 1]
+            if key == "vel":
+                if val not in ("yes", "no"):
+                    raise DemError("Illegal comm_modify vel value")
+                self.ghost_velocity = val == "yes"
+            elif key == "cutoff":
+                try:
+                    self.cutghostuser = float(val)
+                except ValueError:
+                    raise DemError(f"Illegal comm_modify cutoff {val}")
+                if self.cutghostuser < 0:
+                    raise DemError("Invalid cutoff in comm_modify command")
+            elif key == "mode":
+                if val != "single":
+                    raise DemError("comm_modify mode multi is not supported")
+            else:
+                raise DemError(f"Illegal comm_modify keyword {key}")
+            i += 2
+
+    # ---- grid --------------------------------------------------------------
+    def set_proc_grid(self):
+        """Choose Px x Py (fewest subdomain edges for this box) and the Cartesian comm."""
+        prd = self.sim.domain.prd
+        px, py = self.user_procgrid
+        best = None
+        for a in range(self.nprocs, 0, -1):
+            if self.nprocs % a:
+                continue
+            b = self.nprocs // a
+            if (px and a != px) or (py and b != py):
+                continue
+            cost = (a - 1) * prd[1] + (b - 1) * prd[0]   # total length of cuts
+            if best is None or cost < best[0] - 1e-12:
+                best = (cost, a, b)
+        if best is None:
+            raise DemError(f"Processors grid {px}x{py} does not match "
+                           f"{self.nprocs} MPI tasks")
+        self.procgrid = [best[1], best[2]]
+        periods = [bool(self.sim.domain.periodicity[0]),
+                   bool(self.sim.domain.periodicity[1])]
+        self.cart = self.world.Create_cart(self.procgrid, periods=periods,
+                                           reorder=False)
+        self.myloc = list(self.cart.Get_coords(self.cart.Get_rank()))
+        self.procneigh = [self.cart.Shift(d, 1) for d in range(2)]
+        self.set_subdomain()
+        self.sim.message(f"  {self.procgrid[0]} by {self.procgrid[1]} by 1 MPI "
+                         "processor grid")
+
+    def set_subdomain(self):
+        dom = self.sim.domain
+        lo, prd = dom.boxlo, dom.prd
+        loc, grid = np.array(self.myloc), np.array(self.procgrid)
+        self.sublo = lo + prd * loc / grid
+        self.subhi = np.where(loc + 1 == grid, dom.boxhi, lo + prd * (loc + 1) / grid)
+
+    # ---- exchange ------------------------------------------------------------
+    def exchange(self):
+        """Move owned rods whose centre left the subdomain to the neighbour that owns it.
+
+        Rods outside the box in a non-periodic dimension are dropped (lost).
+        """
+        atom, avec = self.sim.atom, self.sim.atom.avec
+        atom.nghost = 0
+        avec.clear_bonus()
+        for d in range(2):
+            n = atom.nlocal
+            xd = atom.x[:n, d]
+            leave = (xd < self.sublo[d]) | (xd >= self.subhi[d])
+            if not leave.any() and self.procgrid[d] == 1:
+                continue
+            idx = np.flatnonzero(leave)
+            buf = avec.pack_exchange(idx) if self.procgrid[d] > 1 else None
+            if len(idx):
+                avec.copy(np.flatnonzero(~leave))
+            if self.procgrid[d] == 1:
+                continue
+            lo_proc, hi_proc = self.procneigh[d]
+            received = [self._sendrecv(buf, lo_proc, hi_proc, 10 + d)]
+            if self.procgrid[d] > 2:
+                received.append(self._sendrecv(buf, hi_proc, lo_proc, 20 + d))
+            for rbuf in received:
+                if rbuf is None or not len(rbuf):
+                    continue
+                xr = rbuf[:, d]
+                keep = (xr >= self.sublo[d]) & (xr < self.subhi[d])
+                avec.unpack_exchange(rbuf[keep])
+
+    # ---- ghosts --------------------------------------------------------------
+    def borders(self):
+        """Build all ghosts as swaps and remember them for forward/reverse comm."""
+        atom, avec = self.sim.atom, self.sim.atom.avec
+        dom = self.sim.domain
+        vel = self.ghost_velocity
+        pack = avec.pack_border_vel if vel else avec.pack_border
+        atom.nghost = 0
+        avec.clear_bonus()
+        self.swaps = []
+        c = self.cutghost
+        for d in range(2):
+            width = self.subhi[d] - self.sublo[d]
+            need = int(math.ceil(c / width)) if c > 0 else 0
+            if not dom.periodicity[d]:
+                need = min(need, self.procgrid[d] - 1)
+            cand_lo = cand_hi = np.arange(atom.nall)
+            lo_proc, hi_proc = self.procneigh[d]
+            at_lo = self.myloc[d] == 0
+            at_hi = self.myloc[d] == self.procgrid[d] - 1
+            for _ in range(need):
+                new = []
+                for sign, cand in ((-1, cand_lo), (+1, cand_hi)):
+                    xd = atom.x[cand, d]
+                    if sign < 0:
+                        sel = cand[xd < self.sublo[d] + c]
+                        edge, dest, src = at_lo, lo_proc, hi_proc
+                    else:
+                        sel = cand[xd >= self.subhi[d] - c]
+                        edge, dest, src = at_hi, hi_proc, lo_proc
+                    shift = np.zeros(2)
+                    if edge:
+                        if not dom.periodicity[d]:
+                            sel = sel[:0]
+                        shift[d] = -sign * dom.prd[d]
+                    buf = pack(sel, shift)
+                    rbuf = self._sendrecv(buf, dest, src, 30 + d)
+                    first = atom.nall
+                    if rbuf is not None and len(rbuf):
+                        avec.unpack_border(rbuf, vel=vel)
+                    nrecv = atom.nall - first
+                    self.swaps.append(Swap(dest, src, sel, shift, first, nrecv))
+                    new.append(np.arange(first, first + nrecv))
+                # next hop forwards what arrived from the opposite side
+                cand_lo, cand_hi = new[1], new[0]
+
+    def forward_comm(self):
+        """Refresh ghost x, theta (and v, omega if ghost velocities are on)."""
+        avec = self.sim.atom.avec
+        if self.ghost_velocity:
+            pack, unpack = avec.pack_comm_vel, avec.unpack_comm_vel
+        else:
+            pack, unpack = avec.pack_comm, avec.unpack_comm
+        for s in self.swaps:
+            buf = pack(s.sendlist, s.shift)
+            rbuf = self._sendrecv(buf, s.sendproc, s.recvproc, 40)
+            if s.nrecv:
+                unpack(s.first, rbuf)
+
+    def reverse_comm(self):
+        """Sum ghost forces and torques back onto the atoms they are images of."""
+        avec = self.sim.atom.avec
+        for s in reversed(self.swaps):
+            buf = avec.pack_reverse(s.first, s.nrecv)
+            rbuf = self._sendrecv(buf, s.recvproc, s.sendproc, 50)
+            if len(s.sendlist):
+                avec.unpack_reverse(s.sendlist, rbuf)
+
+    # ---- transport -------------------------------------------------------------
+    def _sendrecv(self, buf, dest, source, tag):
+        """Send rows to ``dest`` and receive rows from ``source`` (self: a copy)."""
+        me = self.cart.Get_rank()
+        if dest == me and source == me:
+            return buf
+        width = buf.shape[1] if buf is not None else 0
+        nsend = np.array([len(buf) if buf is not None else 0], np.int64)
+        nrecv = np.zeros(1, np.int64)
+        self.cart.Sendrecv(nsend, dest=dest, sendtag=tag, recvbuf=nrecv,
+                           source=source, recvtag=tag)
+        if source == MPI.PROC_NULL:
+            nrecv[0] = 0
+        rbuf = np.empty((int(nrecv[0]), width))
+        sbuf = buf if buf is not None else np.empty((0, width))
+        self.cart.Sendrecv(np.ascontiguousarray(sbuf), dest=dest, sendtag=tag + 1,
+                           recvbuf=rbuf, source=source, recvtag=tag + 1)
+        return rbuf
+
+    def memory_usage(self):
+        return sum(s.sendlist.nbytes for s in self.swaps)

@@ -1,0 +1,131 @@
+"""Script commands that configure the simulation, each a thin call into its owner.
+
+Registered by LAMMPS keyword; the input reader looks them up by name.
+"""
+
+from . import units as _units
+from .create_box import create_box
+from .dump import dump_command, dump_modify, undump
+from .errors import DemError
+from .read_data import read_data
+from .region import region_command
+from .registry import register
+from .update import run_command
+from .velocity import velocity_command
+
+
+def _exactly(args, n, name):
+    if len(args) != n:
+        raise DemError(f"Illegal {name} command: expected {n} argument(s)")
+
+
+def _units_cmd(sim, args):
+    _exactly(args, 1, "units")
+    if sim.domain.box_exist:
+        raise DemError("Units command after simulation box is defined")
+    _units.set_units(sim, args[0])
+
+
+def _dimension(sim, args):
+    _exactly(args, 1, "dimension")
+    if sim.domain.box_exist:
+        raise DemError("Dimension command after simulation box is defined")
+    if args[0] != "2":
+        raise DemError("dem2d is a 2d code: use 'dimension 2'")
+    sim.dimension = 2
+
+
+def _atom_style(sim, args):
+    if not args:
+        raise DemError("Illegal atom_style command")
+    if sim.domain.box_exist:
+        raise DemError("Atom_style command after simulation box is defined")
+    sim.atom.set_style(args[0])
+
+
+def _atom_modify(sim, args):
+    # map/sort choices do not change results; accepted for compatibility
+    if not args:
+        raise DemError("Illegal atom_modify command")
+
+
+def _pair_coeff(sim, args):
+    sim.require_box("Pair_coeff")
+    if sim.force.pair is None:
+        raise DemError("Pair_coeff command without a pair style")
+    sim.force.pair.coeff(args)
+
+
+def _fix(sim, args):
+    sim.modify.add_fix(args)
+
+
+def _unfix(sim, args):
+    _exactly(args, 1, "unfix")
+    sim.modify.delete_fix(args[0])
+
+
+def _compute(sim, args):
+    sim.modify.add_compute(args)
+
+
+def _uncompute(sim, args):
+    _exactly(args, 1, "uncompute")
+    sim.modify.delete_compute(args[0])
+
+
+def _info(sim, args):
+    atom = sim.atom
+    sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
+    sim.message(f"Units = {sim.units}, dimension = {sim.dimension}, "
+                f"atom style = {atom.style}")
+    if sim.domain.box_exist:
+        dom = sim.domain
+        sim.message(f"Box = ({dom.boxlo[0]:g} {dom.boxlo[1]:g}) to "
+                    f"({dom.boxhi[0]:g} {dom.boxhi[1]:g}), boundary "
+                    f"{dom.boundary_string()}, {atom.count_global()} atoms, "
+                    f"{atom.ntypes} types")
+    sim.message(f"Pair style = {sim.force.pair_style}")
+    sim.message("Fixes = " + ", ".join(f"{f.id} {f.style}" for f in
+                                        sim.modify.fixes.values()))
+    sim.message("Computes = " + ", ".join(f"{c.id} {c.style}" for c in
+                                           sim.modify.computes.values()))
+    sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
+
+
+TABLE = {
+    "units": _units_cmd,
+    "dimension": _dimension,
+    "atom_style": _atom_style,
+    "atom_modify": _atom_modify,
+    "boundary": lambda sim, a: sim.domain.set_boundary(a),
+    "region": region_command,
+    "create_box": create_box,
+    "read_data": read_data,
+    "group": lambda sim, a: sim.group.command(a),
+    "velocity": velocity_command,
+    "timestep": lambda sim, a: sim.update.set_timestep(a),
+    "reset_timestep": lambda sim, a: sim.update.reset_timestep(a),
+    "neighbor": lambda sim, a: sim.neighbor.set(a),
+    "neigh_modify": lambda sim, a: sim.neighbor.modify_params(a),
+    "comm_modify": lambda sim, a: sim.comm.modify_params(a),
+    "processors": lambda sim, a: sim.comm.set_processors(a),
+    "newton": lambda sim, a: sim.force.set_newton(a),
+    "pair_style": lambda sim, a: sim.force.set_pair_style(a),
+    "pair_coeff": _pair_coeff,
+    "fix": _fix,
+    "unfix": _unfix,
+    "compute": _compute,
+    "uncompute": _uncompute,
+    "thermo": lambda sim, a: sim.output.set_thermo_every(a),
+    "thermo_style": lambda sim, a: sim.output.thermo.set_style(a),
+    "thermo_modify": lambda sim, a: sim.output.thermo.modify(a),
+    "dump": dump_command,
+    "dump_modify": dump_modify,
+    "undump": undump,
+    "run": run_command,
+    "info": _info,
+}
+
+for _name, _fn in TABLE.items():
+    register("command", _name)(_fn)

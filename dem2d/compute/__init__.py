@@ -1,0 +1,1 @@
+"""Compute styles, one module each, registered by LAMMPS keyword."""

@@ -1,0 +1,46 @@
+"""``compute ID group temp`` — translational temperature (LAMMPS dof rules, 2D)."""
+
+import numpy as np
+
+from ..errors import DemError
+from ..modify import Compute
+from ..registry import register
+
+
+@register("compute", "temp")
+class ComputeTemp(Compute):
+    scalar_flag = vector_flag = True
+
+    def __init__(self, sim, cid, group, args):
+        super().__init__(sim, cid, group, args)
+        if args:
+            raise DemError("Illegal compute temp command: takes no arguments")
+
+    def dof_compute(self):
+        sim = self.sim
+        natoms = sim.group.count(self.group)
+        dim = sim.dimension
+        self.dof = dim * natoms - dim - sim.modify.extra_dof(self.groupbit)
+        self.tfactor = (sim.mvv2e / (self.dof * sim.boltz)) if self.dof > 0 else 0.0
+
+    def scalar(self):
+        self.dof_compute()
+        atom = self.sim.atom
+        n = atom.nlocal
+        sel = self.local_mask()
+        v = atom.v[:n][sel]
+        local = float(np.sum(atom.rmass[:n][sel] * np.einsum("ij,ij->i", v, v)))
+        return self.sim.world.allreduce(local) * self.tfactor
+
+    def vector(self):
+        """Kinetic energy tensor xx yy zz xy xz yz [energy]."""
+        atom = self.sim.atom
+        n = atom.nlocal
+        sel = self.local_mask()
+        v = atom.v[:n][sel]
+        m = atom.rmass[:n][sel]
+        local = np.array([np.sum(m * v[:, 0] ** 2), np.sum(m * v[:, 1] ** 2), 0.0,
+                          np.sum(m * v[:, 0] * v[:, 1]), 0.0, 0.0])
+        total = np.zeros(6)
+        self.sim.world.Allreduce(local, total)
+        return total * self.sim.mvv2e

@@ -1,0 +1,201 @@
+"""``dump ID group custom N file fields...`` — LAMMPS text dump format.
+
+Frames are gathered to rank 0 and written with one write call each; a file
+name containing ``*`` gets one file per frame (the step replaces ``*``),
+written to a temporary name and renamed, so no reader sees half a frame file.
+"""
+
+import os
+
+import numpy as np
+
+from ..errors import DemError
+from ..registry import register
+
+INT_FIELDS = ("id", "type", "mol", "ix", "iy", "iz")
+ATOM_FIELDS = ("id", "type", "mol", "mass", "radius", "x", "y", "z", "xu", "yu",
+               "ix", "iy", "iz", "vx", "vy", "vz", "fx", "fy", "fz", "tqx", "tqy",
+               "tqz", "omegax", "omegay", "omegaz", "length", "theta", "end1x",
+               "end1y", "end2x", "end2y")
+
+
+@register("dump", "custom")
+class DumpCustom:
+    def __init__(self, sim, did, group, every, filename, fields):
+        if not fields:
+            raise DemError("Illegal dump custom command: no fields")
+        for f in fields:
+            if f not in ATOM_FIELDS and f[:2] not in ("c_", "v_"):
+                raise DemError(f"Invalid attribute {f} in dump custom command")
+        self.sim = sim
+        self.id = did
+        self.group = group
+        self.groupbit = sim.group.bitmask(group)
+        self.every = every
+        self.filename = filename
+        self.fields = list(fields)
+        self.sort = False
+        self.format_float = "%g"
+        self.format_int = "%d"
+        self.format_line = None
+        self.first = False
+        self.fh = None
+        self.last_step = None
+        self.multifile = "*" in filename
+
+    def modify(self, args):
+        i = 0
+        while i < len(args):
+            key = args[i]
+            val = args[i + 1] if i + 1 < len(args) else None
+            if val is None:
+                raise DemError(f"Illegal dump_modify {key}: missing value")
+            if key == "sort":
+                if val not in ("id", "off"):
+                    raise DemError("dump_modify sort supports id or off")
+                self.sort = val == "id"
+            elif key == "format":
+                if val == "none":
+                    self.format_float, self.format_int, self.format_line = \
+                        "%g", "%d", None
+                elif val in ("float", "int", "line") and i + 2 < len(args):
+                    setattr(self, "format_" + val, args[i + 2])
+                    i += 1
+                else:
+                    raise DemError("Illegal dump_modify format: use float, int or line")
+            elif key == "every":
+                try:
+                    self.every = int(val)
+                except ValueError:
+                    raise DemError(f"Illegal dump_modify every {val}")
+                if self.every <= 0:
+                    raise DemError("Illegal dump_modify every: must be > 0")
+            elif key == "first":
+                if val not in ("yes", "no"):
+                    raise DemError("Illegal dump_modify first value")
+                self.first = val == "yes"
+            elif key in ("flush", "pad", "append", "delay"):
+                pass
+            else:
+                raise DemError(f"Illegal dump_modify keyword {key}")
+            i += 2
+
+    # ---- schedule ----------------------------------------------------------
+    def setup(self):
+        pass
+
+    def due(self, step):
+        if step == self.last_step:
+            return False
+        if self.first and self.last_step is None:
+            return True
+        return step % self.every == 0
+
+    # ---- values --------------------------------------------------------------
+    def columns(self):
+        """Per-atom values of owned group members, one column per field."""
+        sim = self.sim
+        atom = sim.atom
+        n = atom.nlocal
+        sel = (atom.mask[:n] & self.groupbit) != 0
+        cols = []
+        for f in self.fields:
+            if f in ("z", "vz", "fz", "tqx", "tqy", "omegax", "omegay", "iz"):
+                col = np.zeros(n)
+            elif f in ("xu", "yu"):
+                d = 0 if f == "xu" else 1
+                col = atom.x[:n, d] + atom.image[:n, d] * sim.domain.prd[d]
+            elif f in ("ix", "iy"):
+                col = atom.image[:n, 0 if f == "ix" else 1].astype(float)
+            elif f.startswith("c_"):
+                col = self._compute_column(f)
+            elif f.startswith("v_"):
+                col = sim.variable.compute_atom(f[2:])
+            else:
+                col = atom.peratom(f)
+            cols.append(np.asarray(col, float)[sel])
+        return np.stack(cols, axis=1) if cols else np.zeros((0, 0))
+
+    def _compute_column(self, f):
+        name, idx = f[2:], None
+        if name.endswith("]"):
+            name, inner = name[:-1].split("[", 1)
+            idx = int(inner)
+        data = self.sim.modify.get_compute(name).peratom()
+        if data.ndim == 2:
+            if idx is None or not 1 <= idx <= data.shape[1]:
+                raise DemError(f"Dump custom {f}: needs a valid column index")
+            return data[:, idx - 1]
+        return data
+
+    def gather(self):
+        sim = self.sim
+        local = self.columns()
+        counts = sim.world.gather(len(local))
+        width = len(self.fields)
+        if sim.me == 0:
+            total = np.empty((sum(counts), width))
+            sim.world.Gatherv(np.ascontiguousarray(local),
+                              [total, np.array(counts) * width])
+            return total
+        sim.world.Gatherv(np.ascontiguousarray(local), None)
+        return None
+
+    # ---- writing ----------------------------------------------------------------
+    def write(self):
+        sim = self.sim
+        step = sim.update.ntimestep
+        self.last_step = step
+        data = self.gather()
+        if sim.me != 0:
+            return
+        if self.sort and "id" in self.fields:
+            data = data[np.argsort(data[:, self.fields.index("id")], kind="stable")]
+        text = self.frame_text(step, data)
+        if self.multifile:
+            path = self.filename.replace("*", str(step))
+            tmp = path + ".tmp"
+            try:
+                with open(tmp, "w") as fh:
+                    fh.write(text)
+                os.replace(tmp, path)
+            except OSError as exc:
+                raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
+                               collective=False)
+            return
+        try:
+            if self.fh is None:
+                self.fh = open(self.filename, "w")
+            self.fh.write(text)
+            self.fh.flush()
+        except OSError as exc:
+            raise DemError(f"Cannot write dump file {self.filename}: {exc.strerror}",
+                           collective=False)
+
+    def frame_text(self, step, data):
+        dom = self.sim.domain
+        b = dom.boundary
+        bounds = " ".join("".join(x) for x in b)
+        head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(data)}\n",
+                f"ITEM: BOX BOUNDS {bounds}\n",
+                f"{dom.boxlo[0]:.16e} {dom.boxhi[0]:.16e}\n",
+                f"{dom.boxlo[1]:.16e} {dom.boxhi[1]:.16e}\n",
+                f"{dom.zlo:.16e} {dom.zhi:.16e}\n",
+                "ITEM: ATOMS " + " ".join(self.fields) + "\n"]
+        if self.format_line:
+            fmt = self.format_line
+        else:
+            fmt = " ".join(self.format_int if f in INT_FIELDS else self.format_float
+                           for f in self.fields)
+        isint = [f in INT_FIELDS for f in self.fields]
+        try:
+            rows = [fmt % tuple(int(v) if k else v for v, k in zip(row, isint))
+                    for row in data.tolist()]
+        except (TypeError, ValueError):
+            raise DemError(f"Invalid dump_modify format '{fmt}'")
+        return "".join(head) + "".join(r + "\n" for r in rows)
+
+    def close(self):
+        if self.fh is not None:
+            self.fh.close()
+            self.fh = None

@@ -1,0 +1,1 @@
+"""Fix styles, one module each, registered by LAMMPS keyword."""

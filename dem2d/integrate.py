@@ -1,0 +1,114 @@
+"""The run loop, in the step order of LAMMPS's src/verlet.cpp."""
+
+from mpi4py import MPI
+
+from .errors import DemError
+from .timer import SECTIONS
+
+
+def init(sim):
+    """Everything LAMMPS's lmp->init() does before a run."""
+    if sim.atom.avec is None or not sim.domain.box_exist:
+        raise DemError("Run command before simulation box is defined")
+    pair = sim.force.pair
+    if pair is not None:
+        pair.init()
+    sim.output.ensure_default_computes()
+    sim.modify.init()
+    sim.neighbor.init()
+    # rods are found by their centres: the pair's centre cutoff already
+    # includes the rod lengths where the interaction depends on them
+    comm = sim.comm
+    comm.cutghost = max(sim.neighbor.cutneighmax, comm.cutghostuser)
+    if pair is not None and pair.needs_ghost_velocity:
+        comm.ghost_velocity = True
+
+
+class Verlet:
+    def __init__(self, sim):
+        self.sim = sim
+
+    def setup(self, nsteps):
+        sim = self.sim
+        update = sim.update
+        from .jit import compile_kernels
+        compile_kernels(sim)
+        init(sim)
+        update.firststep = update.ntimestep
+        update.laststep = update.ntimestep + nsteps
+        sim.message("Setting up Verlet run ...")
+        sim.message(f"  Unit style    : {sim.units}")
+        sim.message(f"  Current step  : {update.ntimestep}")
+        sim.message(f"  Time step     : {update.dt:g}")
+        sim.atom.count_global()
+        sim.domain.pbc()
+        sim.comm.exchange()
+        sim.comm.borders()
+        sim.neighbor.build()
+        self.force_compute(update.ntimestep, setup=True)
+        sim.modify.setup()
+        mem = (sim.atom.avec.memory_usage() + sim.neighbor.memory_usage()
+               + sim.comm.memory_usage()) / 2 ** 20
+        mems = sim.world.allgather(mem)
+        sim.message("Per MPI rank memory allocation (min/avg/max) = "
+                    f"{min(mems):.4g} | {sum(mems) / len(mems):.4g} | "
+                    f"{max(mems):.4g} Mbytes")
+        sim.output.setup()
+        sim.timer.reset()
+        update.run_start = MPI.Wtime()
+        update._last_cpu = (update.run_start, update.ntimestep)
+        self.ndanger0 = sim.neighbor.ndanger
+        self.ncalls0 = sim.neighbor.ncalls
+
+    def force_compute(self, step, setup=False):
+        """force_clear, pair compute, reverse comm (LAMMPS: inside the step)."""
+        sim = self.sim
+        atom = sim.atom
+        nall = atom.nall
+        atom.f[:nall] = 0.0
+        atom.torque[:nall] = 0.0
+        eflag = setup or sim.output.needs_energy(step)
+        sim.modify.call("pre_force")
+        if sim.force.pair is not None:
+            sim.force.pair.compute(eflag)
+        if eflag:
+            sim.update.eflag_step = step
+        sim.timer.stamp("Pair")
+        if sim.force.newton_pair:
+            sim.comm.reverse_comm()
+            sim.timer.stamp("Comm")
+
+    def run(self, nsteps):
+        sim = self.sim
+        update, modify, timer = sim.update, sim.modify, sim.timer
+        comm, neighbor, domain = sim.comm, sim.neighbor, sim.domain
+        for _ in range(nsteps):
+            update.ntimestep += 1
+            step = update.ntimestep
+            modify.call("initial_integrate")
+            modify.call("post_integrate")
+            timer.stamp("Modify")
+            if neighbor.decide():
+                timer.stamp("Neigh")
+                domain.pbc()
+                comm.exchange()
+                comm.borders()
+                timer.stamp("Comm")
+                neighbor.build()
+                timer.stamp("Neigh")
+            else:
+                timer.stamp("Neigh")
+                comm.forward_comm()
+                timer.stamp("Comm")
+            self.force_compute(step)
+            modify.call("post_force")
+            modify.call("final_integrate")
+            modify.call("end_of_step")
+            timer.stamp("Modify")
+            sim.output.write(step)
+            timer.stamp("Output")
+
+    def cleanup(self):
+        from .timing import run_summary
+        sim = self.sim
+        run_summary(sim, self.ncalls0, self.ndanger0)

@@ -1,0 +1,92 @@
+"""Numba compilation management: cached kernels, compiled by one rank first.
+
+Kernels are ``@njit(cache=True)``.  On the first run of a process, rank 0 runs a
+tiny scene on its own (MPI_COMM_SELF) so that every kernel is compiled into the
+on-disk cache exactly once; the other ranks wait, then load the cache.  A cold
+cache is announced, since compiling takes a while.
+"""
+
+import importlib
+import os
+import pkgutil
+import tempfile
+
+from numba.core.registry import CPUDispatcher
+
+from . import kernels
+
+_done = False
+
+WARMUP = """
+units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data {data}
+pair_style line/lj 2.5
+pair_coeff * * 0.5 0.5 1.0 0.5 1.12
+fix 1 all nve/line
+thermo_style custom step pe press
+thermo 1
+run 1
+"""
+
+WARMUP_DATA = """dem2d warm-up scene
+
+3 atoms
+3 lines
+1 atom types
+
+0 6 xlo xhi
+0 6 ylo yhi
+-0.5 0.5 zlo zhi
+
+Atoms # line
+
+1 1 1 1 1.0 1.0 1.0 0
+2 2 1 1 1.0 1.0 1.6 0
+3 3 1 1 1.0 4.0 4.0 0
+
+Lines
+
+1 0.5 1.0 1.5 1.0
+2 0.5 1.6 1.5 1.6
+3 4.0 3.5 4.0 4.5
+"""
+
+
+def dispatchers():
+    for info in pkgutil.iter_modules(kernels.__path__):
+        module = importlib.import_module(f"{kernels.__name__}.{info.name}")
+        for obj in vars(module).values():
+            if isinstance(obj, CPUDispatcher):
+                yield obj
+
+
+def cache_is_cold():
+    return any(not os.path.exists(d._cache._cache_file._index_path)
+               for d in dispatchers())
+
+
+def compile_kernels(sim):
+    """Make sure all kernels are compiled and cached before ranks use them."""
+    global _done
+    if _done:
+        return
+    _done = True
+    cold = sim.world.bcast(cache_is_cold() if sim.me == 0 else None)
+    if not cold:
+        return
+    sim.message("Compiling Numba kernels (first run only; cached for later runs) ...")
+    if sim.me == 0:
+        from mpi4py import MPI
+        from .simulation import Simulation
+        with tempfile.TemporaryDirectory() as tmp:
+            data = os.path.join(tmp, "data.warmup")
+            with open(data, "w") as fh:
+                fh.write(WARMUP_DATA)
+            inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+            for line in WARMUP.format(data=data).strip().splitlines():
+                inner.input.one(line)
+            inner.close()
+    sim.world.Barrier()

@@ -1,0 +1,100 @@
+"""Binned half neighbor lists over rod centres, and the rebuild test."""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def bin_atoms(x, nall, lo, binsize, nbx, nby):
+    """Linked-list bins: head[bin] -> first atom, nxt[atom] -> next atom."""
+    head = np.full(nbx * nby, -1, np.int64)
+    nxt = np.full(nall, -1, np.int64)
+    for i in range(nall - 1, -1, -1):
+        bx = int((x[i, 0] - lo[0]) / binsize)
+        by = int((x[i, 1] - lo[1]) / binsize)
+        bx = min(max(bx, 0), nbx - 1)
+        by = min(max(by, 0), nby - 1)
+        b = by * nbx + bx
+        nxt[i] = head[b]
+        head[b] = i
+    return head, nxt
+
+
+@njit(cache=True)
+def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
+               head, nxt, lo, binsize, nbx, nby, newton, exclude_mol_bits,
+               exclude_type, neigh, numneigh, firstneigh):
+    """Half list: every interacting pair appears once on exactly one rank.
+
+    Owned pairs are kept as j > i.  An owned-ghost pair is kept (newton on) when
+    the ghost's tag is larger, or for a rod's own periodic image when the image
+    lies above (in y, then x); the rank owning the other rod makes the opposite
+    choice, so the pair is computed once overall.  With newton off every
+    owned-ghost pair is kept and the ghost receives no force.
+    Returns the number of entries needed; if it exceeds len(neigh) the caller
+    grows ``neigh`` and calls again.
+    """
+    cap = neigh.shape[0]
+    n = 0
+    for i in range(nlocal):
+        firstneigh[i] = n
+        xi = x[i, 0]
+        yi = x[i, 1]
+        ti = atype[i]
+        bx = int((xi - lo[0]) / binsize)
+        by = int((yi - lo[1]) / binsize)
+        bx = min(max(bx, 0), nbx - 1)
+        by = min(max(by, 0), nby - 1)
+        for sy in range(max(by - 1, 0), min(by + 2, nby)):
+            for sx in range(max(bx - 1, 0), min(bx + 2, nbx)):
+                j = head[sy * nbx + sx]
+                while j >= 0:
+                    if j < nlocal:
+                        keep = j > i
+                    elif not newton:
+                        keep = True
+                    elif tag[j] != tag[i]:
+                        keep = tag[j] > tag[i]
+                    else:
+                        keep = x[j, 1] > yi or (x[j, 1] == yi and x[j, 0] > xi)
+                    if keep:
+                        dx = xi - x[j, 0]
+                        dy = yi - x[j, 1]
+                        tj = atype[j]
+                        if dx * dx + dy * dy < cutneighsq[ti, tj] and \
+                                not exclude_type[ti, tj]:
+                            if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
+                                    and (mask[i] & exclude_mol_bits) \
+                                    and (mask[j] & exclude_mol_bits):
+                                pass
+                            else:
+                                if n < cap:
+                                    neigh[n] = j
+                                n += 1
+                    j = nxt[j]
+        numneigh[i] = n - firstneigh[i]
+    return n
+
+
+@njit(cache=True)
+def max_displacement_sq(x, xhold, theta, thetahold, halflen, nlocal, rotation):
+    """Largest squared displacement of any rod point since the last build.
+
+    For rods whose interaction depends on the end points (granular styles),
+    rotation counts: an end moves at most |dr| + (l/2)|d theta|.
+    """
+    dmax = 0.0
+    for i in range(nlocal):
+        dx = x[i, 0] - xhold[i, 0]
+        dy = x[i, 1] - xhold[i, 1]
+        d = np.sqrt(dx * dx + dy * dy)
+        if rotation:
+            dth = theta[i] - thetahold[i]
+            while dth > np.pi:
+                dth -= 2.0 * np.pi
+            while dth < -np.pi:
+                dth += 2.0 * np.pi
+            d += halflen[i] * abs(dth)
+        if d * d > dmax:
+            dmax = d * d
+    return dmax

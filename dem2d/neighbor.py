@@ -1,0 +1,196 @@
+"""Neighbor lists and the decision to rebuild them (LAMMPS's Neighbor).
+
+A rebuild happens on reneighboring steps chosen by ``neigh_modify delay every
+check``; with ``check yes`` only when some rod moved more than half the skin
+since the last build (for granular styles: some rod end, counting rotation).
+"""
+
+import numpy as np
+
+from .errors import DemError
+from .kernels import neighbor as kn
+
+
+class Neighbor:
+    def __init__(self, sim):
+        self.sim = sim
+        self.skin = 0.3
+        self.style = "bin"
+        self.delay = 0
+        self.every = 1
+        self.dist_check = True
+        self.once = False
+        self.exclude_groups = []      # neigh_modify exclude molecule/intra
+        self.exclude_types = []
+        self.ago = -1
+        self.ncalls = 0
+        self.ndanger = 0
+        self.lastcall = -1
+        self.neigh = np.zeros(1024, np.int64)
+        self.numneigh = np.zeros(0, np.int64)
+        self.firstneigh = np.zeros(0, np.int64)
+        self.xhold = np.zeros((0, 2))
+        self.thetahold = np.zeros(0)
+
+    # ---- commands --------------------------------------------------------
+    def set(self, args):
+        if len(args) != 2:
+            raise DemError("Illegal neighbor command: expected skin and style")
+        try:
+            self.skin = float(args[0])
+        except ValueError:
+            raise DemError(f"Illegal neighbor skin {args[0]}")
+        if self.skin < 0:
+            raise DemError("Invalid neighbor skin: must be >= 0")
+        if args[1] not in ("bin", "nsq"):
+            raise DemError(f"Unknown neighbor style {args[1]}")
+        self.style = args[1]
+
+    def modify_params(self, args):
+        i = 0
+        while i < len(args):
+            key = args[i]
+            if key in ("delay", "every", "one", "page", "binsize"):
+                self.delay_every(key, args[i + 1:i + 2])
+                i += 2
+            elif key in ("check", "once", "cluster"):
+                if i + 1 >= len(args) or args[i + 1] not in ("yes", "no"):
+                    raise DemError(f"Illegal neigh_modify {key}: expected yes or no")
+                if key == "check":
+                    self.dist_check = args[i + 1] == "yes"
+                elif key == "once":
+                    self.once = args[i + 1] == "yes"
+                i += 2
+            elif key == "exclude":
+                i = self._exclude(args, i + 1)
+            else:
+                raise DemError(f"Illegal neigh_modify keyword {key}")
+
+    def delay_every(self, key, vals):
+        if not vals:
+            raise DemError(f"Illegal neigh_modify {key}: missing value")
+        try:
+            value = float(vals[0]) if key == "binsize" else int(vals[0])
+        except ValueError:
+            raise DemError(f"Illegal neigh_modify {key} value {vals[0]}")
+        if key == "delay":
+            if value < 0:
+                raise DemError("Illegal neigh_modify delay: must be >= 0")
+            self.delay = value
+        elif key == "every":
+            if value <= 0:
+                raise DemError("Illegal neigh_modify every: must be > 0")
+            self.every = value
+
+    def _exclude(self, args, i):
+        if i >= len(args):
+            raise DemError("Illegal neigh_modify exclude")
+        kind = args[i]
+        if kind == "molecule/intra":
+            if i + 1 >= len(args):
+                raise DemError("Illegal neigh_modify exclude molecule/intra: needs a group")
+            self.exclude_groups.append(args[i + 1])
+            return i + 2
+        if kind == "type":
+            try:
+                a, b = int(args[i + 1]), int(args[i + 2])
+            except (IndexError, ValueError):
+                raise DemError("Illegal neigh_modify exclude type: needs two types")
+            self.exclude_types.append((a, b))
+            return i + 3
+        if kind == "none":
+            self.exclude_groups, self.exclude_types = [], []
+            return i + 1
+        raise DemError(f"neigh_modify exclude {kind} is not supported "
+                       "(use molecule/intra, type, none)")
+
+    # ---- setup -----------------------------------------------------------------
+    def init(self):
+        sim = self.sim
+        atom, pair = sim.atom, sim.force.pair
+        nt = atom.ntypes
+        cut = pair.centre_cutoff() if pair is not None else np.zeros((nt + 1, nt + 1))
+        self.cutneigh = np.where(cut > 0, cut + self.skin, 0.0)
+        self.cutneighsq = self.cutneigh ** 2
+        self.cutneighmax = float(self.cutneigh.max()) if cut.size else self.skin
+        self.rotation = bool(getattr(pair, "needs_rotation_check", False))
+        self.exclude_type = np.zeros((nt + 1, nt + 1), np.bool_)
+        for a, b in self.exclude_types:
+            if not (1 <= a <= nt and 1 <= b <= nt):
+                raise DemError("Invalid atom type in neigh_modify exclude type")
+            self.exclude_type[a, b] = self.exclude_type[b, a] = True
+        self.exclude_mol_bits = 0
+        for name in self.exclude_groups:
+            self.exclude_mol_bits |= sim.group.bitmask(name)
+        self.newton = sim.force.newton_pair
+        self.ago = -1
+
+    # ---- decide / build ----------------------------------------------------------
+    def decide(self):
+        """True when this step must reneighbor (LAMMPS's Neighbor::decide)."""
+        self.ago += 1
+        if self.ago >= self.delay and self.ago % self.every == 0:
+            if self.once:
+                return False
+            if not self.dist_check:
+                return True
+            return self.check_distance()
+        return False
+
+    def check_distance(self):
+        atom = self.sim.atom
+        n = atom.nlocal
+        halflen = atom.radius[:n] if self.rotation else atom.radius[:0]
+        theta = atom.avec.property("theta", n) if self.rotation else self.thetahold
+        dmax = kn.max_displacement_sq(atom.x, self.xhold, theta, self.thetahold,
+                                      halflen, n, self.rotation)
+        trigger = 0.5 * self.skin
+        flag = self.sim.world.allreduce(int(dmax > trigger * trigger))
+        if flag and self.ago == max(self.every, self.delay):
+            self.ndanger += 1
+        return bool(flag)
+
+    def build(self):
+        """Rebuild the half list from the current owned and ghost centres."""
+        sim = self.sim
+        atom = sim.atom
+        n, nall = atom.nlocal, atom.nall
+        self.ago = 0
+        self.ncalls += 1
+        self.lastcall = sim.update.ntimestep
+        self.xhold = atom.x[:n].copy()
+        if self.rotation:
+            self.thetahold = atom.avec.property("theta", n)
+        if len(self.numneigh) < n:
+            self.numneigh = np.zeros(atom.nmax, np.int64)
+            self.firstneigh = np.zeros(atom.nmax, np.int64)
+        x = atom.x[:nall]
+        if nall:
+            lo = x.min(axis=0) - 1e-9
+            span = x.max(axis=0) - lo + 1e-9
+        else:
+            lo, span = np.zeros(2), np.ones(2)
+        binsize = max(self.cutneighmax, 1e-9) if self.style == "bin" else \
+            float(span.max()) + 1.0
+        nb = np.maximum(np.ceil(span / binsize).astype(np.int64), 1)
+        # cap the bin count for sparse or huge boxes
+        while nb[0] * nb[1] > 4 * nall + 64:
+            binsize *= 2.0
+            nb = np.maximum(np.ceil(span / binsize).astype(np.int64), 1)
+        head, nxt = kn.bin_atoms(x, nall, lo, binsize, nb[0], nb[1])
+        while True:
+            need = kn.build_half(x, atom.tag, atom.type, atom.molecule, atom.mask,
+                                 n, nall, self.cutneighsq, head, nxt, lo, binsize,
+                                 nb[0], nb[1], self.newton, self.exclude_mol_bits,
+                                 self.exclude_type, self.neigh, self.numneigh,
+                                 self.firstneigh)
+            if need <= len(self.neigh):
+                break
+            self.neigh = np.zeros(int(need * 1.2) + 1024, np.int64)
+        self.nneigh = need
+
+    def total_neighbors(self):
+        return int(self.sim.world.allreduce(int(self.nneigh)))
+
+    def memory_usage(self):
+        return self.neigh.nbytes + self.numneigh.nbytes + self.firstneigh.nbytes

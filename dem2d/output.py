@@ -1,0 +1,255 @@
+"""Thermo output and the dump schedule (LAMMPS's Output + Thermo)."""
+
+import numpy as np
+from mpi4py import MPI
+
+from .errors import DemError
+
+HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
+          "temp": "Temp", "ke": "KinEng", "pe": "PotEng", "etotal": "TotEng",
+          "press": "Press", "atoms": "Atoms", "cpu": "CPU", "tpcpu": "T/CPU",
+          "spcpu": "S/CPU", "epair": "E_pair", "emol": "E_mol", "evdwl": "E_vdwl",
+          "vol": "Volume", "lx": "Lx", "ly": "Ly", "erotate": "E_rot"}
+INTEGER = ("step", "elapsed", "atoms")
+EXTENSIVE = ("ke", "pe", "etotal", "epair", "emol", "evdwl", "erotate")
+STYLES = {"one": ["step", "temp", "epair", "emol", "etotal", "press"]}
+
+
+class Thermo:
+    def __init__(self, sim):
+        self.sim = sim
+        self.every = 0
+        self.keywords = list(STYLES["one"])
+        self.normuser = None
+        self.flush = False
+        self.lost = "error"
+        self.format_float = None
+        self.format_int = None
+        self.format_line = None
+
+    # ---- commands --------------------------------------------------------
+    def set_style(self, args):
+        if not args:
+            raise DemError("Illegal thermo_style command")
+        if args[0] == "one" or args[0] == "multi":
+            if len(args) != 1:
+                raise DemError(f"Illegal thermo_style {args[0]} command")
+            self.keywords = list(STYLES["one"])
+        elif args[0] == "custom":
+            if len(args) < 2:
+                raise DemError("Illegal thermo_style custom command: no keywords")
+            for word in args[1:]:
+                if word not in HEADER and word[:2] not in ("c_", "f_", "v_"):
+                    raise DemError(f"Unknown thermo keyword: {word}")
+            self.keywords = list(args[1:])
+        else:
+            raise DemError(f"Illegal thermo_style {args[0]}")
+
+    def modify(self, args):
+        i = 0
+        while i < len(args):
+            key = args[i]
+            val = args[i + 1] if i + 1 < len(args) else None
+            if val is None:
+                raise DemError(f"Illegal thermo_modify {key}: missing value")
+            if key == "norm":
+                self.normuser = _yes_no(val, "thermo_modify norm")
+            elif key == "flush":
+                self.flush = _yes_no(val, "thermo_modify flush")
+            elif key == "lost":
+                if val not in ("error", "warn", "ignore"):
+                    raise DemError("Illegal thermo_modify lost value")
+                self.lost = val
+            elif key == "format":
+                if val in ("float", "int", "line"):
+                    if i + 2 >= len(args):
+                        raise DemError("Illegal thermo_modify format command")
+                    setattr(self, "format_" + val, args[i + 2])
+                    i += 1
+                elif val == "none":
+                    self.format_float = self.format_int = self.format_line = None
+                else:
+                    raise DemError("thermo_modify format N is not supported; "
+                                   "use float, int or line")
+            elif key in ("temp", "press", "lost/bond", "line", "warn"):
+                pass
+            else:
+                raise DemError(f"Illegal thermo_modify keyword {key}")
+            i += 2
+
+    # ---- values -------------------------------------------------------------
+    @property
+    def normflag(self):
+        if self.normuser is not None:
+            return self.normuser
+        return self.sim.units == "lj"
+
+    def keyword_value(self, word):
+        """Current value of a thermo keyword (also used by variables)."""
+        sim = self.sim
+        update = sim.update
+        natoms = max(sim.atom.natoms, 1)
+        norm = self.normflag
+        modify = sim.modify
+        if word == "step":
+            return float(update.ntimestep)
+        if word == "elapsed":
+            return float(update.ntimestep - update.firststep)
+        if word == "time":
+            return update.atime + (update.ntimestep - update.atimestep) * update.dt
+        if word == "dt":
+            return update.dt
+        if word == "atoms":
+            return float(sim.atom.natoms)
+        if word == "vol":
+            return sim.domain.volume
+        if word in ("lx", "ly"):
+            return float(sim.domain.prd[0 if word == "lx" else 1])
+        if word in ("cpu", "tpcpu", "spcpu"):
+            return update.cpu_value(word)
+        if word == "temp":
+            return modify.get_compute("thermo_temp").scalar()
+        if word == "press":
+            return modify.get_compute("thermo_press").scalar()
+        if word in ("ke", "pe", "etotal", "epair", "evdwl", "emol", "erotate"):
+            temp = modify.get_compute("thermo_temp")
+            value = 0.0
+            if word in ("ke", "etotal"):
+                t = temp.scalar()
+                value += 0.5 * temp.dof * sim.boltz * t
+            if word in ("pe", "etotal", "epair", "evdwl"):
+                value += modify.get_compute("thermo_pe").scalar()
+            if word == "erotate":
+                value = modify.get_compute("thermo_erotate").scalar()
+            return value / natoms if norm else value
+        raise DemError(f"Unknown thermo keyword in variable formula: {word}")
+
+    def reference_value(self, word):
+        """c_ID, c_ID[i], f_ID, f_ID[i], v_name, normalised like LAMMPS."""
+        sim = self.sim
+        kind, rest = word[:2], word[2:]
+        name, idx = rest, None
+        if rest.endswith("]") and "[" in rest:
+            name, inner = rest[:-1].split("[", 1)
+            try:
+                idx = int(inner)
+            except ValueError:
+                raise DemError(f"Invalid thermo keyword {word}")
+        if kind == "v_":
+            return sim.variable.compute_equal(name)
+        obj = sim.modify.get_compute(name) if kind == "c_" else sim.modify.get_fix(name)
+        value = obj.scalar() if idx is None else obj.vector()[idx - 1]
+        if getattr(obj, "extensive", False) and self.normflag:
+            value /= max(sim.atom.natoms, 1)
+        return float(value)
+
+    # ---- printing -------------------------------------------------------------
+    def header(self):
+        cols = []
+        for w in self.keywords:
+            name = HEADER.get(w, w)
+            cols.append(f"{name:>10}" if w in INTEGER else f"{name:>15}")
+        self.sim.message("".join(cols))
+
+    def compute(self):
+        sim = self.sim
+        self.check_lost()
+        parts = []
+        for w in self.keywords:
+            value = self.keyword_value(w) if w in HEADER else self.reference_value(w)
+            if w in INTEGER:
+                parts.append(_fmt(self.format_int, int(value), "{:>10d}"))
+            else:
+                parts.append(_fmt(self.format_float, value, "{:>15.8g}"))
+        sim.message("".join(parts))
+        if self.flush:
+            sim.flush()
+
+    def check_lost(self):
+        sim = self.sim
+        before = sim.atom.natoms
+        now = sim.atom.count_global()
+        if now == before or self.lost == "ignore":
+            return
+        if self.lost == "error":
+            raise DemError(f"Lost atoms: original {before} current {now}")
+        sim.warning(f"Lost atoms: original {before} current {now}")
+
+
+def _yes_no(val, what):
+    if val not in ("yes", "no"):
+        raise DemError(f"Illegal {what} value {val}: expected yes or no")
+    return val == "yes"
+
+
+def _fmt(user, value, default):
+    if user:
+        try:
+            return " " + (user % value)
+        except (TypeError, ValueError):
+            raise DemError(f"Invalid thermo_modify format {user}")
+    return default.format(value)
+
+
+class Output:
+    def __init__(self, sim):
+        self.sim = sim
+        self.thermo = Thermo(sim)
+        self.dumps = {}
+        self.defaults_made = False
+
+    def ensure_default_computes(self):
+        """thermo_temp, thermo_press, thermo_pe, as LAMMPS creates them."""
+        if self.defaults_made:
+            return
+        modify = self.sim.modify
+        modify.add_compute(["thermo_temp", "all", "temp"])
+        modify.add_compute(["thermo_press", "all", "pressure", "thermo_temp"])
+        modify.add_compute(["thermo_pe", "all", "pe"])
+        modify.add_compute(["thermo_erotate", "all", "erotate/asphere"])
+        self.defaults_made = True
+
+    def set_thermo_every(self, args):
+        if len(args) != 1:
+            raise DemError("Illegal thermo command: expected N")
+        try:
+            n = int(args[0])
+        except ValueError:
+            raise DemError(f"Illegal thermo value {args[0]}")
+        if n < 0:
+            raise DemError("Illegal thermo value: must be >= 0")
+        self.thermo.every = n
+
+    # ---- schedule ---------------------------------------------------------------
+    def thermo_step(self, step):
+        update = self.sim.update
+        every = self.thermo.every
+        return step == update.laststep or step == update.firststep or \
+            (every > 0 and step % every == 0)
+
+    def setup(self):
+        step = self.sim.update.ntimestep
+        for dump in self.dumps.values():
+            dump.setup()
+            if dump.due(step):
+                dump.write()
+        self.thermo.header()
+        self.thermo.compute()
+
+    def write(self, step):
+        wrote = False
+        for dump in self.dumps.values():
+            if dump.due(step):
+                dump.write()
+                wrote = True
+        if step != self.sim.update.firststep and self.thermo_step(step):
+            self.thermo.compute()
+            wrote = True
+        return wrote
+
+    def needs_energy(self, step):
+        return self.thermo_step(step)
+
+    def close(self):
+        for dump in self.dumps.values():
+            dump.close()

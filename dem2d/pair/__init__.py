@@ -1,0 +1,1 @@
+"""Pair styles, one module each, registered by LAMMPS keyword."""

@@ -1,0 +1,74 @@
+"""``pair_style line/lj cutoff`` — LAMMPS's pair line/lj.
+
+``pair_coeff I J sizeI sizeJ epsilon sigma cutsub [cutoff]``: sub-particle
+sizes of types I and J [distance], LJ epsilon [energy] and sigma [distance]
+between sub-particles, the sub-particle cutoff [distance] and the optional
+centre-to-centre cutoff [distance] (default: the global one).
+"""
+
+import numpy as np
+
+from ..errors import DemError
+from ..force import Pair
+from ..kernels import line_lj as kernel
+from ..registry import register
+
+
+@register("pair", "line/lj")
+class PairLineLJ(Pair):
+    def __init__(self, sim, args):
+        super().__init__(sim)
+        if len(args) != 1:
+            raise DemError("Illegal pair_style line/lj command: expected one cutoff")
+        self.cut_global = self.number(args[0], "pair_style line/lj cutoff")
+        if self.cut_global <= 0:
+            raise DemError("Illegal pair_style line/lj cutoff: must be > 0")
+        n = self.ntypes + 1
+        self.subsize = np.zeros(n)
+        self.epsilon = np.zeros((n, n))
+        self.sigma = np.zeros((n, n))
+        self.cutsub = np.zeros((n, n))
+        self.cut = np.zeros((n, n))
+        self.out = np.zeros(4)
+
+    def coeff(self, args):
+        if len(args) not in (7, 8):
+            raise DemError("Incorrect args for pair coefficients: line/lj needs "
+                           "I J sizeI sizeJ epsilon sigma cutsub [cutoff]")
+        vals = [self.number(w, "pair_coeff") for w in args[2:]]
+        size_i, size_j, eps, sig, cutsub = vals[:5]
+        cut = vals[5] if len(vals) == 6 else self.cut_global
+        if size_i <= 0 or size_j <= 0:
+            raise DemError("Invalid sub-particle size in pair_coeff: must be > 0")
+        if sig <= 0 or cutsub <= 0 or cut <= 0 or eps < 0:
+            raise DemError("Invalid pair_coeff values: sigma and cutoffs must be > 0")
+        for i, j in self.type_pairs(args[0], args[1]):
+            self.subsize[i] = size_i
+            self.subsize[j] = size_j
+            for a, b in ((i, j), (j, i)):
+                self.epsilon[a, b] = eps
+                self.sigma[a, b] = sig
+                self.cutsub[a, b] = cutsub
+                self.cut[a, b] = cut
+            self.setflag[i, j] = True
+
+    def init(self):
+        self.check_coeffs()
+        self.cutsq = self.cut ** 2
+        self.cutsubsq = self.cutsub ** 2
+
+    def centre_cutoff(self):
+        return self.cut.copy()
+
+    def compute(self, eflag):
+        sim = self.sim
+        atom, nb = sim.atom, sim.neighbor
+        avec = atom.avec
+        kernel.compute(atom.x, atom.f, atom.torque, atom.line, avec.length,
+                       avec.theta, atom.type, atom.nlocal, atom.nall, nb.neigh,
+                       nb.firstneigh, nb.numneigh, sim.force.newton_pair,
+                       self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
+                       self.subsize, eflag, self.out)
+        if eflag:
+            self.eng_vdwl = self.out[0]
+            self.virial[:] = self.out[1:4]

@@ -1,0 +1,65 @@
+"""The end-of-run summary in LAMMPS's layout (Loop time, Performance, sections)."""
+
+import numpy as np
+from mpi4py import MPI
+
+from .timer import SECTIONS
+
+
+def run_summary(sim, ncalls0, ndanger0):
+    update, timer, world = sim.update, sim.timer, sim.world
+    nsteps = update.ntimestep - update.firststep
+    loop = MPI.Wtime() - update.run_start
+    loop = world.allreduce(loop, op=MPI.MAX)
+    natoms = sim.atom.count_global()
+    msg = sim.message
+    msg(f"Loop time of {loop:.6g} on {sim.nprocs} procs for {nsteps} steps "
+        f"with {natoms} atoms\n")
+    if nsteps > 0 and loop > 0:
+        tps = nsteps / loop
+        per_day = tps * update.dt * 86400.0
+        unit = "tau/day" if sim.units == "lj" else "ns/day"
+        if sim.units != "lj":
+            per_day *= 1e9
+        msg(f"Performance: {per_day:.3f} {unit}, {tps:.3f} timesteps/s, "
+            f"{_kilo(natoms * tps)}atom-step/s")
+    msg(f"100.0% CPU use with {sim.nprocs} MPI tasks x 1 OpenMP threads\n")
+    # section breakdown across ranks
+    times = np.array([timer.total[s] for s in SECTIONS])
+    other = max(loop - times[:-1].sum(), 0.0)
+    times[-1] = other
+    alltimes = np.array(world.allgather(times))
+    msg("MPI task timing breakdown:")
+    msg("Section |  min time  |  avg time  |  max time  |%varavg| %total")
+    msg("---------------------------------------------------------------")
+    for k, name in enumerate(SECTIONS):
+        col = alltimes[:, k]
+        avg = col.mean()
+        var = col.std() / avg * 100.0 if avg > 0 else 0.0
+        tot = avg / loop * 100.0 if loop > 0 else 0.0
+        msg(f"{name:<8}| {col.min():<10.5g} | {avg:<10.5g} | {col.max():<10.5g} "
+            f"| {var:5.1f} | {tot:5.2f}")
+    msg("")
+    nlocal = world.allgather(sim.atom.nlocal)
+    nghost = world.allgather(sim.atom.nghost)
+    neighs = world.allgather(int(getattr(sim.neighbor, "nneigh", 0)))
+    for label, vals in (("Nlocal", nlocal), ("Nghost", nghost), ("Neighs", neighs)):
+        vals = np.array(vals, float)
+        msg(f"{label + ':':<8}{vals.mean():>14.6g} ave {vals.max():>10.6g} max "
+            f"{vals.min():>10.6g} min")
+        hist, _ = np.histogram(vals, bins=10)
+        msg("Histogram: " + " ".join(str(h) for h in hist))
+    total = int(sum(neighs))
+    msg("")
+    msg(f"Total # of neighbors = {total}")
+    msg(f"Ave neighs/atom = {total / natoms if natoms else 0:.6g}")
+    msg(f"Neighbor list builds = {sim.neighbor.ncalls - ncalls0}")
+    msg(f"Dangerous builds = {sim.neighbor.ndanger - ndanger0}")
+    msg("")
+
+
+def _kilo(value):
+    for prefix, scale in (("G", 1e9), ("M", 1e6), ("k", 1e3)):
+        if value >= scale:
+            return f"{value / scale:.3f} {prefix}"
+    return f"{value:.3f} "
