@@ -298,7 +298,7 @@ class AtomVecLine:
         if np.any(atom.line[i] != -2):
             raise DemError("Assigning line parameters to non-line atom or twice")
         d = ends[:, 2:4] - ends[:, 0:2]
-        length = np.hypot(d[:, 0], d[:, 1])
+        length = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])   # as LAMMPS
         if np.any(~(length > 0)):
             raise DemError("Line segment of zero length in Lines section")
         theta = np.arccos(np.clip(d[:, 0] / length, -1.0, 1.0))

@@ -156,16 +156,38 @@ class _Grid:
         self.count = np.zeros(ncell + 1, dtype=np.int64)
         # the 3x3 neighbourhood of each cell (periodic)
         cx, cy = np.divmod(np.arange(ncell), self.nc[1])
-        nb = []
+        nb, shx, shy = [], [], []
         for ox in (-1, 0, 1):
             for oy in (-1, 0, 1):
-                nb.append(((cx + ox) % self.nc[0]) * self.nc[1] + (cy + oy) % self.nc[1])
+                nx, ny = cx + ox, cy + oy
+                nb.append((nx % self.nc[0]) * self.nc[1] + ny % self.nc[1])
+                # image shift that brings the neighbour cell next to this one
+                shx.append(np.where(nx < 0, -self.len[0], np.where(nx >= self.nc[0], self.len[0], 0.0)))
+                shy.append(np.where(ny < 0, -self.len[1], np.where(ny >= self.nc[1], self.len[1], 0.0)))
         nb = np.stack(nb, axis=1)
-        nb.sort(axis=1)
-        dup = np.zeros_like(nb, dtype=bool)
-        dup[:, 1:] = nb[:, 1:] == nb[:, :-1]
-        nb[dup] = ncell
+        # grids of at least 3 x 3 cells: each neighbour is distinct and the
+        # shift gives the minimum image; smaller grids list every cell once
+        # and rely on explicit minimum-image wrapping
+        self.small = bool(self.nc.min() < 3)
+        if self.small:
+            nb.sort(axis=1)
+            dup = np.zeros_like(nb, dtype=bool)
+            dup[:, 1:] = nb[:, 1:] == nb[:, :-1]
+            nb[dup] = ncell
         self.nbr = nb
+        self.shx = np.stack(shx, axis=1)[:, :, None]
+        self.shy = np.stack(shy, axis=1)[:, :, None]
+
+    def empty_copy(self):
+        """A new empty grid sharing this one's geometry tables."""
+        g = object.__new__(_Grid)
+        g.__dict__.update(self.__dict__)
+        rows = self.ids.shape[0]
+        g.ids = np.full((rows, 1), -1, dtype=np.int64)
+        g.px = np.full((rows, 1), np.nan)
+        g.py = np.full((rows, 1), np.nan)
+        g.count = np.zeros(rows, dtype=np.int64)
+        return g
 
     def cell_of(self, x):
         c = np.floor((x - self.lo) / self.csize).astype(np.int64)
@@ -194,7 +216,7 @@ class _Grid:
         self.py[cell, pos] = x[:, 1]
         np.add.at(self.count, cell, 1)
 
-    def close_pairs(self, xq, reach, exclude_later=False):
+    def close_pairs(self, xq, reach, exclude_later=False, own_cell_only=False):
         """Pairs (query q, stored s) with periodic centre distance < reach,
         looked up in the 3x3 cells around each query; also returns the
         minimum-image offset (dx, dy) = x[s] - xq[q].  With exclude_later,
@@ -202,12 +224,21 @@ class _Grid:
         if len(xq) == 0 or self.count.max() == 0:
             z = np.zeros(0, dtype=np.int64)
             return z, z, np.zeros(0), np.zeros(0)
-        rows = self.nbr[self.cell_of(xq)]                 # (m, 9)
+        cq = self.cell_of(xq)
+        rows = self.nbr[cq]                               # (m, 9)
         lx, ly = self.len
-        dx = self.px[rows] - xq[:, 0, None, None]         # (m, 9, cap)
-        dy = self.py[rows] - xq[:, 1, None, None]
-        dx -= lx * np.rint(dx / lx)
-        dy -= ly * np.rint(dy / ly)
+        if own_cell_only and not self.small:
+            rows = cq[:, None]
+            dx = self.px[rows] - xq[:, 0, None, None]
+            dy = self.py[rows] - xq[:, 1, None, None]
+        elif self.small:
+            dx = self.px[rows] - xq[:, 0, None, None]     # (m, 9, cap)
+            dy = self.py[rows] - xq[:, 1, None, None]
+            dx -= lx * np.rint(dx / lx)
+            dy -= ly * np.rint(dy / ly)
+        else:
+            dx = self.px[rows] + (self.shx[cq] - xq[:, 0, None, None])
+            dy = self.py[rows] + (self.shy[cq] - xq[:, 1, None, None])
         r2 = reach * reach
         shifts = [(0, 0)] if min(lx, ly) > 2.0 * reach else \
             [(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)]
@@ -311,11 +342,19 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
         ok = np.ones(m, dtype=bool)
         # 1) against rods already placed
         if nacc:
-            q, s, dx, dy = grid.close_pairs(cx, reach)
+            # cheap first pass against the rods in the candidate's own cell
+            # (most late candidates fail here), then the full 3x3 check
+            q, s, dx, dy = grid.close_pairs(cx, reach, own_cell_only=True)
             if len(q):
                 d = _seg_dist_rel(dx, dy, ccos[q], csin[q], half,
                                   acc_c[s], acc_s[s], half)
                 ok[q[d < dmin]] = False
+            live = np.nonzero(ok)[0]
+            q, s, dx, dy = grid.close_pairs(cx[live], reach)
+            if len(q):
+                d = _seg_dist_rel(dx, dy, ccos[live][q], csin[live][q], half,
+                                  acc_c[s], acc_s[s], half)
+                ok[live[q[d < dmin]]] = False
         rate = 0.5 * rate + 0.5 * max(ok.mean(), 1.0 / m)
         if _DEBUG: print(nacc, m, ok.mean())
         # 2) among survivors of this batch, in order: a candidate is dropped if
@@ -323,7 +362,7 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
         idx = np.nonzero(ok)[0]
         if len(idx) > 1:
             bx = cx[idx]
-            bgrid = _Grid(box, reach)
+            bgrid = grid.empty_copy()
             bgrid.add(bx, np.arange(len(idx)))
             q, s, dx, dy = bgrid.close_pairs(bx, reach, exclude_later=True)
             if len(q):
