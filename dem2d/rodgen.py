@@ -18,7 +18,6 @@ and the whole fill is quick for n = 10^5.
 """
 
 import numpy as np
-_DEBUG = False
 
 __all__ = [
     "segment_distance",
@@ -229,20 +228,20 @@ class _Grid:
         lx, ly = self.len
         if own_cell_only and not self.small:
             rows = cq[:, None]
-            dx = self.px[rows] - xq[:, 0, None, None]
-            dy = self.py[rows] - xq[:, 1, None, None]
+            dx = np.take(self.px, rows, axis=0) - xq[:, 0, None, None]
+            dy = np.take(self.py, rows, axis=0) - xq[:, 1, None, None]
         elif self.small:
-            dx = self.px[rows] - xq[:, 0, None, None]     # (m, 9, cap)
-            dy = self.py[rows] - xq[:, 1, None, None]
+            dx = np.take(self.px, rows, axis=0) - xq[:, 0, None, None]     # (m, 9, cap)
+            dy = np.take(self.py, rows, axis=0) - xq[:, 1, None, None]
             dx -= lx * np.rint(dx / lx)
             dy -= ly * np.rint(dy / ly)
         else:
-            dx = self.px[rows] + (self.shx[cq] - xq[:, 0, None, None])
-            dy = self.py[rows] + (self.shy[cq] - xq[:, 1, None, None])
+            dx = np.take(self.px, rows, axis=0) + (np.take(self.shx, cq, axis=0) - xq[:, 0, None, None])
+            dy = np.take(self.py, rows, axis=0) + (np.take(self.shy, cq, axis=0) - xq[:, 1, None, None])
         r2 = reach * reach
         shifts = [(0, 0)] if min(lx, ly) > 2.0 * reach else \
             [(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)]
-        sid = self.ids[rows]
+        sid = np.take(self.ids, rows, axis=0)
         if exclude_later:
             later = sid >= np.arange(len(xq))[:, None, None]
         out = ([], [], [], [])
@@ -310,6 +309,9 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
     side = float(np.sqrt(n * length * thickness / area_fraction)) if n else 1.0
     box = (0.0, side, 0.0, side)
     dmin = float(thickness + min_gap)
+    if n and length + dmin > side:
+        raise ValueError(f"box side {side:g} too small for rods of length {length:g} "
+                         f"at separation {dmin:g} (rod would meet its own image)")
     rng = np.random.default_rng(seed)
     if max_attempts is None:
         max_attempts = 1000 * n + 100000
@@ -356,7 +358,6 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
                                   acc_c[s], acc_s[s], half)
                 ok[live[q[d < dmin]]] = False
         rate = 0.5 * rate + 0.5 * max(ok.mean(), 1.0 / m)
-        if _DEBUG: print(nacc, m, ok.mean())
         # 2) among survivors of this batch, in order: a candidate is dropped if
         #    it conflicts with an earlier candidate that was kept (greedy RSA)
         idx = np.nonzero(ok)[0]
