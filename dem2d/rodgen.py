@@ -26,6 +26,8 @@ __all__ = [
     "random_rods",
     "thermal_velocities",
     "write_data",
+    "line_geometry_from_ends",
+    "endpoints_not_shorter",
 ]
 
 
@@ -421,14 +423,59 @@ def thermal_velocities(n, temperature, mass, length, seed=0):
     return v, omega
 
 
+def line_geometry_from_ends(e1, e2):
+    """(length, theta, centre) the way LAMMPS derives them from a ``Lines``
+    entry: length = sqrt(dx*dx + dy*dy), theta = +-acos(dx/length) (sign of
+    dy, + for dy >= 0), centre = 0.5*(end1 + end2), all in double precision."""
+    e1 = np.asarray(e1, dtype=float)
+    e2 = np.asarray(e2, dtype=float)
+    dx = e2[..., 0] - e1[..., 0]
+    dy = e2[..., 1] - e1[..., 1]
+    length = np.sqrt(dx * dx + dy * dy)
+    theta = np.arccos(dx / length)
+    theta = np.where(dy >= 0.0, theta, -theta)
+    centre = 0.5 * (e1 + e2)
+    return length, theta, centre
+
+
+def endpoints_not_shorter(x, theta, length, max_iter=8):
+    """Endpoints (end1, end2) of the rods, nudged outward by a few ulps where
+    needed so that the length recomputed from them (as LAMMPS does on
+    ``read_data``) is never below the nominal ``length``.
+
+    ``pair line/lj`` splits a line into int(length/size) + 1 sub-particles, so
+    for a length that is a multiple of the size (5 and 1, say) a last-bit
+    round-off of the endpoints would otherwise change the count of some rods.
+    """
+    length = np.broadcast_to(np.asarray(length, dtype=float), np.shape(theta))
+    e1, e2 = rod_endpoints(x, theta, length)
+    t = np.stack([np.cos(theta), np.sin(theta)], axis=1)
+    for _ in range(max_iter):
+        got = line_geometry_from_ends(e1, e2)[0]
+        short = got < length
+        if not short.any():
+            break
+        # one ulp outward along the rod on each end (symmetric keeps the centre)
+        out2 = np.where(t[short] >= 0.0, np.inf, -np.inf)
+        e2[short] = np.where(t[short] != 0.0, np.nextafter(e2[short], out2), e2[short])
+        e1[short] = np.where(t[short] != 0.0, np.nextafter(e1[short], -out2), e1[short])
+    return e1, e2
+
+
 def write_data(path, rods, velocities=None, omega=None, types=None,
-               molecules=None, density=1.0, title=None):
+               molecules=None, density=1.0, title=None, exact_length=True):
     """Write a LAMMPS data file for ``atom_style line`` (2d, z bounds -0.5 0.5).
 
     ``Atoms # line`` lines are ``id molecule type lineflag density x y z`` with
     lineflag 1; ``Lines`` lines are ``id x1 y1 x2 y2``.  ``velocities`` (n, 2 or
     3) and ``omega`` (n,) or (n, 3) add a ``Velocities`` section
     ``id vx vy vz wx wy wz``.  Default molecule ID is the atom ID, default type 1.
+
+    All reals are written with %.17g (exact round trip).  The centre written
+    is the midpoint of the written endpoints, which is what LAMMPS resets the
+    atom position to.  With ``exact_length`` (default) the endpoints are
+    nudged by at most a few ulps so that the length LAMMPS recomputes is not
+    below the nominal one (see ``endpoints_not_shorter``).
     """
     x = np.asarray(rods["x"], dtype=float)
     theta = np.asarray(rods["theta"], dtype=float)
@@ -440,7 +487,11 @@ def write_data(path, rods, velocities=None, omega=None, types=None,
     mols = ids if molecules is None else np.asarray(molecules, dtype=np.int64)
     dens = np.broadcast_to(np.asarray(density, dtype=float), (n,))
     ntypes = int(types.max()) if n else 1
-    e1, e2 = rod_endpoints(x, theta, length)
+    if exact_length:
+        e1, e2 = endpoints_not_shorter(x, theta, length)
+    else:
+        e1, e2 = rod_endpoints(x, theta, length)
+    x = 0.5 * (e1 + e2)
     g = "%.17g"
     lines = [title or "LAMMPS data file (atom_style line) written by dem2d.rodgen", ""]
     lines.append(f"{n} atoms")

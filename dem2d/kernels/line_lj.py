@@ -5,11 +5,15 @@ sub-particles at offsets (-1/2 + (2m+1)/(2n)) l t_hat.  Two rods whose centres
 are closer than ``cut`` interact through every sub-particle pair closer than
 ``cutsub`` (plain 12-6 LJ, no shift).  A point particle is one sub-particle.
 
-LAMMPS loops over all n_i x n_j sub-particle pairs.  Here, for each
-sub-particle of rod i, the sub-particles of rod j that can lie within the
-sub-cutoff form one contiguous index range along j, found from the projection
-onto j's axis (widened by one index each side for round-off); the same
-``rsq < cutsubsq`` test then decides, so the sum has exactly the same terms.
+LAMMPS loops over all n_i x n_j sub-particle pairs of every rod pair within
+the centre cutoff.  Here two cheaper tests skip terms that cannot contribute,
+so the sum has exactly the same terms as LAMMPS's:
+- a rod pair whose rows of sub-particles are farther apart than the
+  sub-cutoff has no sub-particle pair within it;
+- for long rods, the sub-particles of rod j that can lie within the sub-cutoff
+  of one sub-particle of rod i form one index range along j, found from the
+  projection onto j's axis (widened by one index each side for round-off).
+The exact ``rsq < cutsubsq`` test then decides each remaining term.
 """
 
 import math
@@ -17,135 +21,154 @@ import math
 import numpy as np
 from numba import njit
 
+PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
+
 
 @njit(cache=True)
-def discretize(line, blen, btheta, atype, subsize, nall):
-    """Sub-particle offsets of every rod: (dnum, dfirst, dx, dy)."""
-    dnum = np.zeros(nall, np.int64)
+def discretize(x, line, blen, btheta, atype, subsize, nall):
+    """Sub-particles of every rod: counts, first index, offsets and positions."""
+    dnum = np.ones(nall, np.int64)
     dfirst = np.zeros(nall, np.int64)
     total = 0
     for i in range(nall):
         if line[i] >= 0:
             dnum[i] = int(blen[line[i]] / subsize[atype[i]]) + 1
-        else:
-            dnum[i] = 1
         dfirst[i] = total
         total += dnum[i]
-    dx = np.zeros(total)
-    dy = np.zeros(total)
+    ox = np.zeros(total)
+    oy = np.zeros(total)
+    sx = np.empty(total)
+    sy = np.empty(total)
     for i in range(nall):
-        if line[i] < 0:
-            continue
-        length = blen[line[i]]
-        theta = btheta[line[i]]
+        k0 = dfirst[i]
         n = dnum[i]
-        c = math.cos(theta)
-        s = math.sin(theta)
+        if line[i] >= 0:
+            length = blen[line[i]]
+            c = math.cos(btheta[line[i]])
+            s = math.sin(btheta[line[i]])
+            for m in range(n):
+                delta = -0.5 + (2 * m + 1) / (2.0 * n)
+                ox[k0 + m] = delta * length * c
+                oy[k0 + m] = delta * length * s
         for m in range(n):
-            delta = -0.5 + (2 * m + 1) / (2.0 * n)
-            dx[dfirst[i] + m] = delta * length * c
-            dy[dfirst[i] + m] = delta * length * s
-    return dnum, dfirst, dx, dy
+            sx[k0 + m] = x[i, 0] + ox[k0 + m]
+            sy[k0 + m] = x[i, 1] + oy[k0 + m]
+    return dnum, dfirst, ox, oy, sx, sy
+
+
+@njit(cache=True, inline="always")
+def point_segment_dist2(px, py, ax, ay, bx, by):
+    ex = bx - ax
+    ey = by - ay
+    wx = px - ax
+    wy = py - ay
+    ee = ex * ex + ey * ey
+    t = 0.0
+    if ee > 0.0:
+        t = min(max((wx * ex + wy * ey) / ee, 0.0), 1.0)
+    dx = wx - t * ex
+    dy = wy - t * ey
+    return dx * dx + dy * dy
+
+
+@njit(cache=True, inline="always")
+def segment_dist2(ax, ay, bx, by, cx, cy, dx, dy):
+    """Squared distance between segments AB and CD in the plane."""
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and \
+            ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
+        return 0.0
+    r = point_segment_dist2(ax, ay, cx, cy, dx, dy)
+    r = min(r, point_segment_dist2(bx, by, cx, cy, dx, dy))
+    r = min(r, point_segment_dist2(cx, cy, ax, ay, bx, by))
+    return min(r, point_segment_dist2(dx, dy, ax, ay, bx, by))
 
 
 @njit(cache=True)
 def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
             neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
             subsize, eflag, out):
-    """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy."""
-    dnum, dfirst, ddx, ddy = discretize(line, blen, btheta, atype, subsize, nall)
+    """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
+
+    With newton off, a pair with a ghost adds force only to the owned rod and
+    half its energy and virial (the other rank adds the other half).
+    """
+    dnum, dfirst, ox, oy, sx, sy = discretize(x, line, blen, btheta, atype,
+                                              subsize, nall)
     evdwl = 0.0
     vxx = 0.0
     vyy = 0.0
     vxy = 0.0
     for i in range(nlocal):
-        xi0 = x[i, 0]
-        yi0 = x[i, 1]
         ti = atype[i]
+        i0 = dfirst[i]
+        ni = dnum[i]
         for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
             j = neigh[jj]
             tj = atype[j]
-            dxc = xi0 - x[j, 0]
-            dyc = yi0 - x[j, 1]
+            dxc = x[i, 0] - x[j, 0]
+            dyc = x[i, 1] - x[j, 1]
             if dxc * dxc + dyc * dyc >= cutsq[ti, tj]:
+                continue
+            csq = cutsubsq[ti, tj]
+            j0 = dfirst[j]
+            nj = dnum[j]
+            # rows of sub-particles too far apart: no term of the sum survives
+            if segment_dist2(sx[i0], sy[i0], sx[i0 + ni - 1], sy[i0 + ni - 1],
+                             sx[j0], sy[j0], sx[j0 + nj - 1], sy[j0 + nj - 1]) \
+                    >= csq * (1.0 + 1e-10) + 1e-300:
                 continue
             sig3 = sigma[ti, tj] ** 3
             term2 = 24.0 * epsilon[ti, tj] * sig3 * sig3
             term1 = 2.0 * term2 * sig3 * sig3
-            csq = cutsubsq[ti, tj]
-            csub = math.sqrt(csq)
-            nj = dnum[j]
-            jfirst = dfirst[j]
-            isl_j = line[j] >= 0
-            if isl_j:
-                lj = blen[line[j]]
-                cj = math.cos(btheta[line[j]])
-                sj = math.sin(btheta[line[j]])
-            else:
-                lj = 0.0
-                cj = 1.0
-                sj = 0.0
             e_pair = 0.0
             fxp = 0.0
             fyp = 0.0
             tqi = 0.0
             tqj = 0.0
-            if line[i] < 0 and not isl_j:
-                # point/point: one LJ term at the centre distance, centre cutoff
-                rsq = dxc * dxc + dyc * dyc
-                r2inv = 1.0 / rsq
-                r6inv = r2inv * r2inv * r2inv
-                fpair = r6inv * (term1 * r6inv - term2) * r2inv
-                if eflag:
-                    e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
-                fxp = dxc * fpair
-                fyp = dyc * fpair
-            else:
-                for ni in range(dnum[i]):
-                    if line[i] >= 0:
-                        dxi = ddx[dfirst[i] + ni]
-                        dyi = ddy[dfirst[i] + ni]
-                    else:
-                        dxi = 0.0
-                        dyi = 0.0
-                    xi = xi0 + dxi
-                    yi = yi0 + dyi
-                    mlo = 0
-                    mhi = nj - 1
-                    if isl_j and nj > 2:
-                        # candidate range on j from the projection onto its axis
-                        px = xi - x[j, 0]
-                        py = yi - x[j, 1]
-                        a = px * cj + py * sj
-                        h = -px * sj + py * cj
-                        if h * h >= csq * (1.0 + 1e-12) + 1e-300:
-                            continue
-                        w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
-                        mlo = max(int(math.floor(((a - w) / lj + 0.5) * nj - 0.5)) - 1, 0)
-                        mhi = min(int(math.ceil(((a + w) / lj + 0.5) * nj - 0.5)) + 1, nj - 1)
-                    for m in range(mlo, mhi + 1):
-                        if isl_j:
-                            dxj = ddx[jfirst + m]
-                            dyj = ddy[jfirst + m]
-                        else:
-                            dxj = 0.0
-                            dyj = 0.0
-                        delx = xi - (x[j, 0] + dxj)
-                        dely = yi - (x[j, 1] + dyj)
-                        rsq = delx * delx + dely * dely
-                        if rsq >= csq:
-                            continue
-                        r2inv = 1.0 / rsq
-                        r6inv = r2inv * r2inv * r2inv
-                        fpair = r6inv * (term1 * r6inv - term2) * r2inv
-                        if eflag:
-                            e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
-                        fx = delx * fpair
-                        fy = dely * fpair
-                        fxp += fx
-                        fyp += fy
-                        tqi += dxi * fy - dyi * fx
-                        tqj += dxj * fy - dyj * fx
+            prune = nj >= PRUNE_MIN
+            if prune:
+                lj = blen[line[j]]
+                cj = math.cos(btheta[line[j]])
+                sj = math.sin(btheta[line[j]])
+                csub = math.sqrt(csq)
+            for a in range(i0, i0 + ni):
+                xa = sx[a]
+                ya = sy[a]
+                blo = j0
+                bhi = j0 + nj
+                if prune:
+                    px = xa - x[j, 0]
+                    py = ya - x[j, 1]
+                    h = -px * sj + py * cj
+                    if h * h >= csq * (1.0 + 1e-12) + 1e-300:
+                        continue
+                    along = px * cj + py * sj
+                    w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
+                    mlo = int(math.floor(((along - w) / lj + 0.5) * nj - 0.5)) - 1
+                    mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
+                    blo = j0 + max(mlo, 0)
+                    bhi = j0 + min(mhi + 1, nj)
+                for b in range(blo, bhi):
+                    delx = xa - sx[b]
+                    dely = ya - sy[b]
+                    rsq = delx * delx + dely * dely
+                    if rsq >= csq:
+                        continue
+                    r2inv = 1.0 / rsq
+                    r6inv = r2inv * r2inv * r2inv
+                    fpair = r6inv * (term1 * r6inv - term2) * r2inv
+                    if eflag:
+                        e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
+                    fx = delx * fpair
+                    fy = dely * fpair
+                    fxp += fx
+                    fyp += fy
+                    tqi += ox[a] * fy - oy[a] * fx
+                    tqj += ox[b] * fy - oy[b] * fx
             f[i, 0] += fxp
             f[i, 1] += fyp
             torque[i] += tqi
