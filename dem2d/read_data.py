@@ -17,10 +17,11 @@ IGNORED_HEADER = ("bonds", "angles", "dihedrals", "impropers", "bond types",
 SECTIONS = ("Atoms", "Lines", "Velocities", "Masses", "Pair Coeffs")
 
 
-class DataFileError(DemError):
-    def __init__(self, path, lineno, message):
-        super().__init__(message)
-        self.where = (path, lineno)
+def DataFileError(path, lineno, message):
+    """A DemError located at a line of the data file rather than the script."""
+    err = DemError(message)
+    err.where = (path, lineno)
+    return err
 
 
 def parse(path):
@@ -31,6 +32,7 @@ def parse(path):
     except OSError as exc:
         raise DemError(f"Cannot open file {path}: {exc.strerror}")
     head = {"natoms": 0, "nlines": 0, "ntypes": 0}
+    head_line = {}
     box = {}
     i = 1   # first line is a title
     while i < len(lines):
@@ -53,6 +55,7 @@ def parse(path):
                 key = " ".join(words[1:])
                 if key in HEADER_COUNTS:
                     head[HEADER_COUNTS[key]] = int(words[0])
+                    head_line[HEADER_COUNTS[key]] = i + 1
                 elif key not in IGNORED_HEADER:
                     raise DataFileError(path, i + 1,
                                         f"Unknown identifier in data file: {text}")
@@ -66,16 +69,20 @@ def parse(path):
         raise DataFileError(path, i, "Data file must define at least 1 atom type")
     if any(v < 0 for v in head.values()):
         raise DataFileError(path, i, "Negative count in data file header")
-    data = dict(head=head, box=box)
+    data = dict(head=head, box=box, head_line=head_line)
     counts = {"Atoms": head["natoms"], "Lines": head["nlines"],
               "Velocities": head["natoms"], "Masses": head["ntypes"],
               "Pair Coeffs": head["ntypes"]}
+    prev = None
     while i < len(lines):
         text = lines[i].split("#", 1)[0].strip()
         if not text:
             i += 1
             continue
         name = text
+        if name not in SECTIONS and prev is not None and _numeric(text.split()[0]):
+            raise DataFileError(path, i + 1, f"{prev} section is longer than the "
+                                f"header declares ({counts[prev]})")
         if name not in SECTIONS:
             raise DataFileError(path, i + 1, f"Unknown section in data file: {name}")
         if name in data:
@@ -97,11 +104,20 @@ def parse(path):
             raise DataFileError(path, i, f"Unexpected end of data file: {name} "
                                 f"section has {len(rows)} of {counts[name]} lines")
         data[name] = _table(path, name, rows)
+        prev = name
     if head["natoms"] and "Atoms" not in data:
         raise DataFileError(path, len(lines), "Data file has no Atoms section")
     if head["nlines"] and "Lines" not in data:
         raise DataFileError(path, len(lines), "Data file has no Lines section")
     return data
+
+
+def _numeric(word):
+    try:
+        float(word)
+        return True
+    except ValueError:
+        return False
 
 
 WIDTH = {"Atoms": (8, 11), "Lines": (5, 5), "Velocities": (7, 7),
@@ -160,9 +176,11 @@ def read_data(sim, args):
             data = build_arrays(path, parse(path))
         except DemError as exc:
             err = exc
-    err = sim.world.bcast(err)
+    err = sim.world.bcast((err.message, err.where) if err is not None else None)
     if err is not None:
-        raise err
+        exc = DemError(err[0])
+        exc.where = err[1]
+        raise exc
     data = sim.world.bcast(data)
     box = data["box"]
     zlo, zhi = box.get("z", (-0.5, 0.5))
@@ -240,7 +258,7 @@ def build_arrays(path, data):
                             "section of data file (must be > 0)")
     nflag = int(np.sum(flags == 1))
     if nflag != head["nlines"]:
-        raise DataFileError(path, int(alines[0]) if len(alines) else 1,
+        raise DataFileError(path, data["head_line"].get("nlines", 1),
                             f"{nflag} atoms have lineflag 1 but the header declares "
                             f"{head['nlines']} lines")
 

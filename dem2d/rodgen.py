@@ -401,15 +401,18 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
 
 
 # ---------------------------------------------------------------------------
-# velocities and data files
+# velocities
 # ---------------------------------------------------------------------------
 
-def thermal_velocities(n, temperature, mass, length, seed=0):
+def thermal_velocities(n, temperature, mass, length, seed=0, exact=False):
     """Gaussian translational and angular velocities at ``temperature`` (kB = 1).
 
     ``mass`` and ``length`` are scalars or (n,) arrays.  Returns (v, omega):
     v is (n, 2) with zero total momentum, omega is (n,) (z component), drawn
     with variance T/m and T/I, I = m l^2 / 12 (thin rod about its centre).
+    With ``exact`` the draws are rescaled so that the translational temperature
+    as LAMMPS ``compute temp`` reports it in 2d (sum m v^2 / (2n - 2)) and the
+    rotational one (sum I w^2 / n) both equal ``temperature``.
     """
     rng = np.random.default_rng(seed)
     m = np.broadcast_to(np.asarray(mass, dtype=float), (n,)).copy()
@@ -420,8 +423,19 @@ def thermal_velocities(n, temperature, mass, length, seed=0):
         v -= vcm
     inertia = m * ln * ln / 12.0
     omega = rng.standard_normal(n) * np.sqrt(temperature / inertia)
+    if exact and n > 1:
+        t_now = (m[:, None] * v * v).sum() / (2 * n - 2)
+        if t_now > 0:
+            v *= np.sqrt(temperature / t_now)
+        r_now = (inertia * omega * omega).sum() / n
+        if r_now > 0:
+            omega *= np.sqrt(temperature / r_now)
     return v, omega
 
+
+# ---------------------------------------------------------------------------
+# data files
+# ---------------------------------------------------------------------------
 
 def line_geometry_from_ends(e1, e2):
     """(length, theta, centre) the way LAMMPS derives them from a ``Lines``

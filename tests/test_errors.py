@@ -1,0 +1,156 @@
+"""Bad input gives exactly one ``ERROR: ... (file:line)`` line, a non-zero exit
+and no traceback, on one rank and under mpirun (without hanging)."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+from lammps_ref import mpirun_path
+from scenes import ROOT
+
+HEAD = "units lj\ndimension 2\natom_style line\nboundary p p p\n"
+GOOD_DATA = """rods
+
+2 atoms
+2 lines
+1 atom types
+
+0 20 xlo xhi
+0 20 ylo yhi
+-0.5 0.5 zlo zhi
+
+Atoms # line
+
+1 1 1 1 1.0 5 5 0
+2 2 1 1 1.0 10 10 0
+
+Lines
+
+1 3 5 7 5
+2 10 8 10 12
+"""
+READ = HEAD + "read_data data.rods\n"
+PAIR = READ + "pair_style line/lj 2.5\npair_coeff * * 1 1 1 1 2.5\n"
+
+
+def data_with(old, new):
+    assert old in GOOD_DATA
+    return GOOD_DATA.replace(old, new)
+
+
+# name: (script, data file text or None, expected message part, expected file:line)
+CASES = {
+    "unknown_command": (HEAD + "frobnicate 1\n", None, "Unknown command: frobnicate", "in.bad:5"),
+    "unknown_pair_style": (READ + "pair_style lj/nope 2.5\n", GOOD_DATA, "Unknown pair style", "in.bad:6"),
+    "unknown_fix_style": (READ + "fix 1 all nve/nope\n", GOOD_DATA, "Unknown fix style", "in.bad:6"),
+    "unknown_compute_style": (READ + "compute 1 all nope\n", GOOD_DATA, "Unknown compute style", "in.bad:6"),
+    "unknown_atom_style": ("units lj\ndimension 2\natom_style sphere\n", None, "Unknown atom style", "in.bad:3"),
+    "pair_style_no_args": (READ + "pair_style line/lj\n", GOOD_DATA, "expected one cutoff", "in.bad:6"),
+    "pair_coeff_wrong_count": (READ + "pair_style line/lj 2.5\npair_coeff * * 1 1\n", GOOD_DATA, "Incorrect args for pair coefficients", "in.bad:7"),
+    "pair_coeff_not_number": (READ + "pair_style line/lj 2.5\npair_coeff * * 1 1 x 1 2.5\n", GOOD_DATA, "Expected a number", "in.bad:7"),
+    "pair_coeff_type_range": (READ + "pair_style line/lj 2.5\npair_coeff 1 3 1 1 1 1 2.5\n", GOOD_DATA, "out of bounds", "in.bad:7"),
+    "pair_coeff_before_style": (READ + "pair_coeff * * 1 1 1 1 2.5\n", GOOD_DATA, "Pair_coeff command without a pair style", "in.bad:6"),
+    "pair_coeffs_missing": (READ + "pair_style line/lj 2.5\nfix 1 all nve/line\nrun 1\n", GOOD_DATA, "All pair coeffs are not set", "in.bad:8"),
+    "negative_timestep": (HEAD + "timestep -0.1\n", None, "Timestep must be > 0", "in.bad:5"),
+    "timestep_not_number": (HEAD + "timestep abc\n", None, "Illegal timestep value", "in.bad:5"),
+    "run_before_box": (HEAD + "run 10\n", None, "Run command before simulation box", "in.bad:5"),
+    "run_not_integer": (PAIR + "run 1.5\n", GOOD_DATA, "expected an integer", "in.bad:8"),
+    "fix_before_box": (HEAD + "fix 1 all nve/line\n", None, "Fix command before simulation box", "in.bad:5"),
+    "missing_data_file": (HEAD + "read_data nowhere.data\n", None, "Cannot open file nowhere.data", "in.bad:5"),
+    "missing_include": (HEAD + "include nowhere.in\n", None, "Cannot open input script nowhere.in", "in.bad:5"),
+    "include_loop": ("include in.bad\n", None, "Include loop", "in.bad:1"),
+    "undefined_variable": (HEAD + "print ${nope}\n", None, "Substitution for illegal variable nope", "in.bad:5"),
+    "divide_by_zero": (HEAD + "variable a equal 1/0\nprint ${a}\n", None, "Divide by 0", "in.bad:6"),
+    "bad_formula": (HEAD + "variable a equal (1+2\nprint ${a}\n", None, "Invalid syntax in variable formula", "in.bad:6"),
+    "dimension_3": ("units lj\ndimension 3\n", None, "use 'dimension 2'", "in.bad:2"),
+    "unknown_units": ("units metal\n", None, "Unknown units style metal", "in.bad:1"),
+    "boundary_bad": ("units lj\ndimension 2\nboundary p x p\n", None, "Illegal boundary style", "in.bad:3"),
+    "unknown_thermo_keyword": (PAIR + "thermo_style custom step nope\n", GOOD_DATA, "Unknown thermo keyword: nope", "in.bad:8"),
+    "unknown_group": (READ + "fix 1 nogroup nve/line\n", GOOD_DATA, "Could not find group ID nogroup", "in.bad:6"),
+    "unfix_unknown": (READ + "unfix 7\n", GOOD_DATA, "Could not find fix ID 7", "in.bad:6"),
+    "dump_bad_field": (READ + "dump 1 all custom 10 d.txt id nope\n", GOOD_DATA, "Invalid attribute nope", "in.bad:6"),
+    "velocity_bad_style": (READ + "velocity all spin 1\n", GOOD_DATA, "Illegal velocity style spin", "in.bad:6"),
+    "neighbor_negative_skin": (HEAD + "neighbor -1 bin\n", None, "Invalid neighbor skin", "in.bad:5"),
+    "processors_mismatch": (HEAD + "processors 3 1\nread_data data.rods\n", GOOD_DATA, "does not match", "in.bad:6"),
+    # data file problems are reported at the data file's line
+    "data_inconsistent_line": (READ, data_with("1 3 5 7 5", "1 3 6 7 6"), "Inconsistent line segment", "data.rods:18"),
+    "data_bad_type": (READ, data_with("2 2 1 1 1.0 10 10 0", "2 2 3 1 1.0 10 10 0"), "Invalid atom type", "data.rods:14"),
+    "data_zero_density": (READ, data_with("1 1 1 1 1.0 5 5 0", "1 1 1 1 0.0 5 5 0"), "Invalid density", "data.rods:13"),
+    "data_negative_density": (READ, data_with("1 1 1 1 1.0 5 5 0", "1 1 1 1 -2 5 5 0"), "Invalid density", "data.rods:13"),
+    "data_nan": (READ, data_with("2 10 8 10 12", "2 10 nan 10 12"), "Non-finite value", "data.rods:19"),
+    "data_not_number": (READ, data_with("2 10 8 10 12", "2 10 eight 10 12"), "Invalid number", "data.rods:19"),
+    "data_duplicate_id": (READ, data_with("2 2 1 1 1.0 10 10 0", "1 2 1 1 1.0 10 10 0"), "Duplicate atom ID", "data.rods:14"),
+    "data_lines_unknown_id": (READ, data_with("2 10 8 10 12", "9 10 8 10 12"), "Invalid atom ID 9", "data.rods:19"),
+    "data_count_mismatch": (READ, data_with("2 lines", "1 lines"), "longer than the header declares", "data.rods:19"),
+    "data_truncated": (READ, GOOD_DATA.split("Lines")[0] + "Lines\n\n1 3 5 7 5\n", "Unexpected end of data file", "data.rods:"),
+    "data_zero_length": (READ, data_with("1 3 5 7 5", "1 5 5 5 5"), "zero length", "data.rods:18"),
+    "data_bad_lineflag": (READ, data_with("1 1 1 1 1.0 5 5 0", "1 1 1 2 1.0 5 5 0"), "Invalid lineflag", "data.rods:13"),
+    "data_outside_fixed_box": ("units lj\ndimension 2\natom_style line\nboundary f f p\nread_data data.rods\n",
+                               data_with("2 2 1 1 1.0 10 10 0", "2 2 1 1 1.0 10 30 0").replace("2 10 8 10 12", "2 10 28 10 32"),
+                               "outside the non-periodic box", "data.rods:14"),
+    "data_unknown_section": (READ, GOOD_DATA + "\nBodies\n\n1 1\n", "Unknown section", "data.rods:"),
+    "data_wrong_style_hint": (READ, GOOD_DATA.replace("Atoms # line", "Atoms # sphere"), "atom style sphere", "data.rods:11"),
+}
+
+
+def run(args, cwd, nprocs=1):
+    cmd = [sys.executable, "-m", "dem2d", *args]
+    if nprocs > 1:
+        cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    env.pop("DEM2D_DEBUG", None)
+    return subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env,
+                          timeout=120)
+
+
+def setup_case(tmp_path, name):
+    script, data, message, where = CASES[name]
+    (tmp_path / "in.bad").write_text(script)
+    if data is not None:
+        (tmp_path / "data.rods").write_text(data)
+    return message, where
+
+
+def check_one_error(proc, message, where):
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    errors = [l for l in text.splitlines() if l.startswith("ERROR")]
+    assert len(errors) == 1, text
+    assert message in errors[0], errors[0]
+    assert f"({where}" in errors[0], errors[0]
+    assert "Traceback" not in text
+
+
+def test_corpus_is_large_enough():
+    assert len(CASES) >= 40
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bad_input_one_rank(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)
+
+
+MPI_CASES = ["unknown_command", "data_inconsistent_line", "divide_by_zero",
+             "pair_coeffs_missing", "data_duplicate_id", "include_loop"]
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+@pytest.mark.parametrize("name", MPI_CASES)
+def test_bad_input_two_ranks(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path, nprocs=2), message, where)
+
+
+def test_missing_script(tmp_path):
+    proc = run(["nothere.in"], tmp_path)
+    assert proc.returncode != 0
+    assert "ERROR: Cannot open input script nothere.in" in proc.stderr
+
+
+def test_bad_command_line_option(tmp_path):
+    proc = run(["-bogus"], tmp_path)
+    assert proc.returncode != 0
+    assert proc.stderr.count("ERROR") == 1 and "Invalid command-line argument" in proc.stderr
