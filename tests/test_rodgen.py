@@ -132,6 +132,10 @@ def test_thermal_velocities():
     assert 0.5 * inertia * (w ** 2).mean() == pytest.approx(0.5 * T, rel=0.03)
     v2, w2 = rodgen.thermal_velocities(n, T, m, length, seed=9)
     assert np.array_equal(v, v2) and np.array_equal(w, w2)
+    v3, w3 = rodgen.thermal_velocities(100, T, m, length, seed=9, exact=True)
+    assert np.allclose(v3.sum(axis=0), 0.0, atol=1e-12)
+    assert m * (v3 ** 2).sum() / (2 * 100 - 2) == pytest.approx(T, rel=1e-12)
+    assert inertia * (w3 ** 2).sum() / 100 == pytest.approx(T, rel=1e-12)
 
 
 def test_write_data_format(tmp_path):
@@ -145,14 +149,33 @@ def test_write_data_format(tmp_path):
     a = text.index("Atoms # line")
     first = text[a + 2].split()
     assert first[:5] == ["1", "1", "1", "1", "2"] and first[7] == "0"
-    assert float(first[5]) == r["x"][0, 0] and float(first[6]) == r["x"][0, 1]
     li = text.index("Lines")
-    e1, e2 = rodgen.rod_endpoints(r["x"], r["theta"], r["length"])
+    e1, e2 = rodgen.endpoints_not_shorter(r["x"], r["theta"], r["length"])
     row = [float(s) for s in text[li + 2].split()]
     assert row == [1.0, e1[0, 0], e1[0, 1], e2[0, 0], e2[0, 1]]
+    # centre written = midpoint of the written ends (what LAMMPS resets x to)
+    assert float(first[5]) == 0.5 * (e1[0, 0] + e2[0, 0])
+    assert float(first[6]) == 0.5 * (e1[0, 1] + e2[0, 1])
+    assert abs(float(first[5]) - r["x"][0, 0]) < 1e-12
     vi = text.index("Velocities")
     vrow = [float(s) for s in text[vi + 2].split()]
     assert vrow == [1.0, v[0, 0], v[0, 1], 0.0, 0.0, 0.0, w[0]]
+
+
+def test_written_length_not_below_nominal():
+    # pair line/lj uses int(length/size) + 1 sub-particles: length 5, size 1
+    # must give 6 for every rod, so the recomputed length must not be 5 - ulp
+    r = rodgen.random_rods(2000, 5.0, 0.3, seed=1)
+    e1, e2 = rodgen.rod_endpoints(r["x"], r["theta"], r["length"])
+    raw = rodgen.line_geometry_from_ends(e1, e2)[0]
+    assert (raw < 5.0).any()          # plain endpoints do fall short sometimes
+    f1, f2 = rodgen.endpoints_not_shorter(r["x"], r["theta"], r["length"])
+    length, theta, centre = rodgen.line_geometry_from_ends(f1, f2)
+    assert np.all(length >= 5.0) and np.all(length - 5.0 < 1e-12)
+    assert np.all(np.floor(length / 1.0).astype(int) + 1 == 6)
+    assert np.max(np.abs(centre - r["x"])) < 1e-12
+    dth = np.angle(np.exp(1j * (theta - r["theta"])))
+    assert np.max(np.abs(dth)) < 1e-9
 
 
 # ---------------------------------------------------------------- LAMMPS
@@ -206,7 +229,25 @@ def test_lammps_reads_data_file(tmp_path):
 
 
 @needs_lmp
-def test_default_inputs_are_consistent():
+def test_multiframe_dump_and_thermo(tmp_path):
+    r = rodgen.random_rods(200, 5.0, 0.3, seed=5)
+    v, w = rodgen.thermal_velocities(200, 1.0, 5.0, 5.0, seed=6, exact=True)
+    rodgen.write_data(tmp_path / "data.rods", r, velocities=v, omega=w)
+    script = _READ.replace("dump d all custom 1", "dump d all custom 5").replace(
+        "run 0", "fix 1 all nve/line\nthermo 5\ntimestep 0.001\nrun 10\nrun 5")
+    run_lmp(script, tmp_path, var={"unused": "1"})
+    frames = read_dump(tmp_path / "dump.rods")
+    assert sorted(frames) == [0, 5, 10, 15]
+    assert all(f["data"].shape == (200, 13) for f in frames.values())
+    blocks = read_thermo(tmp_path / "log.lammps")
+    assert len(blocks) == 2
+    assert list(blocks[0]["Step"]) == [0, 5, 10] and list(blocks[1]["Step"]) == [10, 15]
+    assert blocks[0]["Step"].dtype.kind == "i" and blocks[0]["Temp"].dtype.kind == "f"
+    assert blocks[0]["Temp"][0] == pytest.approx(1.0, abs=1e-6)
+
+
+@needs_lmp
+def test_default_scene_runs(tmp_path):
     inputs = os.path.join(ROOT, "inputs")
     data = os.path.join(inputs, "data.rods")
     if not os.path.exists(data):
@@ -216,4 +257,14 @@ def test_default_inputs_are_consistent():
     assert "2000 atoms\n" in head and "2000 lines\n" in head
     with open(os.path.join(inputs, "in.rods")) as fh:
         script = fh.read()
-    assert "read_data ${datafile}" in script and "pair_style line/lj" in script
+    assert "read_data       ${datafile}" in script and "pair_style      line/lj 7.5" in script
+    assert "run             1000" in script
+    # same script, shorter run, data file passed by variable from another directory
+    run_lmp(script.replace("run             1000", "run             200"), tmp_path,
+            var={"datafile": data})
+    t = read_thermo(tmp_path / "log.lammps")[0]
+    assert list(t["Step"]) == [0, 100, 200]
+    assert t["Temp"][0] == pytest.approx(1.0, abs=1e-7)
+    assert t["c_rke"][0] == pytest.approx(0.5, abs=1e-7)
+    e = t["KinEng"] + t["c_rke"] + t["PotEng"]
+    assert abs(e[-1] - e[0]) < 0.01          # per atom, 200 steps of dt 0.001
