@@ -26,11 +26,11 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                exclude_type, neigh, numneigh, firstneigh):
     """Half list: every interacting pair appears once on exactly one rank.
 
-    Owned pairs are kept as j > i.  An owned-ghost pair is kept (newton on) when
-    the ghost's tag is larger, or for a rod's own periodic image when the image
-    lies above (in y, then x); the rank owning the other rod makes the opposite
-    choice, so the pair is computed once overall.  With newton off every
-    owned-ghost pair is kept and the ghost receives no force.
+    A pair is kept by the rod with the smaller tag (for a rod and its own
+    periodic image: when the image lies above, in y then x).  So a pair is
+    always computed on the rank that owns its smaller-tag rod, whatever the
+    decomposition, which is where per-contact history lives.  With newton off
+    every owned-ghost pair is kept (the ghost receives no force).
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
     """
@@ -49,9 +49,9 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
             for sx in range(max(bx - 1, 0), min(bx + 2, nbx)):
                 j = head[sy * nbx + sx]
                 while j >= 0:
-                    if j < nlocal:
-                        keep = j > i
-                    elif not newton:
+                    if j == i:
+                        keep = False
+                    elif j >= nlocal and not newton:
                         keep = True
                     elif tag[j] != tag[i]:
                         keep = tag[j] > tag[i]
