@@ -163,8 +163,10 @@ class _Grid:
                 nx, ny = cx + ox, cy + oy
                 nb.append((nx % self.nc[0]) * self.nc[1] + ny % self.nc[1])
                 # image shift that brings the neighbour cell next to this one
-                shx.append(np.where(nx < 0, -self.len[0], np.where(nx >= self.nc[0], self.len[0], 0.0)))
-                shy.append(np.where(ny < 0, -self.len[1], np.where(ny >= self.nc[1], self.len[1], 0.0)))
+                shx.append(np.where(nx < 0, -self.len[0],
+                                    np.where(nx >= self.nc[0], self.len[0], 0.0)))
+                shy.append(np.where(ny < 0, -self.len[1],
+                                    np.where(ny >= self.nc[1], self.len[1], 0.0)))
         nb = np.stack(nb, axis=1)
         # grids of at least 3 x 3 cells: each neighbour is distinct and the
         # shift gives the minimum image; smaller grids list every cell once
@@ -238,8 +240,10 @@ class _Grid:
             dx -= lx * np.rint(dx / lx)
             dy -= ly * np.rint(dy / ly)
         else:
-            dx = np.take(self.px, rows, axis=0) + (np.take(self.shx, cq, axis=0) - xq[:, 0, None, None])
-            dy = np.take(self.py, rows, axis=0) + (np.take(self.shy, cq, axis=0) - xq[:, 1, None, None])
+            dx = np.take(self.px, rows, axis=0) + (
+                np.take(self.shx, cq, axis=0) - xq[:, 0, None, None])
+            dy = np.take(self.py, rows, axis=0) + (
+                np.take(self.shy, cq, axis=0) - xq[:, 1, None, None])
         r2 = reach * reach
         shifts = [(0, 0)] if min(lx, ly) > 2.0 * reach else \
             [(sx, sy) for sx in (-1, 0, 1) for sy in (-1, 0, 1)]
@@ -321,7 +325,6 @@ def random_rods(n, length, area_fraction, thickness=1.0, seed=0, min_gap=0.0,
     # length + dmin of each other
     reach = length + dmin
     grid = _Grid(box, reach)
-    boxlen = (side, side)
 
     acc_x = np.zeros((n, 2))
     acc_t = np.zeros(n)
