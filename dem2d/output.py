@@ -145,22 +145,22 @@ class Thermo:
 
     # ---- printing -------------------------------------------------------------
     def header(self):
-        cols = []
-        for w in self.keywords:
-            name = HEADER.get(w, w)
-            cols.append(f"{name:>10}" if w in INTEGER else f"{name:>15}")
-        self.sim.message("".join(cols))
+        """Column names centred over LAMMPS's column widths (11 int, 14 float)."""
+        cols = [f"{HEADER.get(w, w):^11}" if w in INTEGER else f"{HEADER.get(w, w):^14}"
+                for w in self.keywords]
+        self.sim.message(" ".join(cols))
 
     def compute(self):
         sim = self.sim
         self.check_lost()
         parts = []
-        for w in self.keywords:
+        for k, w in enumerate(self.keywords):
             value = self.keyword_value(w) if w in HEADER else self.reference_value(w)
             if w in INTEGER:
-                parts.append(_fmt(self.format_int, int(value), "{:>10d}"))
+                text = _fmt(self.format_int, int(value), "{:10d} ")
+                parts.append(text if k == 0 else " " + text)
             else:
-                parts.append(_fmt(self.format_float, value, "{:>15.8g}"))
+                parts.append(" " + _fmt(self.format_float, value, None))
         sim.message("".join(parts))
         if self.flush:
             sim.flush()
@@ -183,11 +183,14 @@ def _yes_no(val, what):
 
 
 def _fmt(user, value, default):
+    """LAMMPS's thermo cells: ints right-aligned in 10, floats '% .8g' in 14."""
     if user:
         try:
-            return " " + (user % value)
+            return user % value
         except (TypeError, ValueError):
             raise DemError(f"Invalid thermo_modify format {user}")
+    if default is None:
+        return f"{'% .8g' % value:<14}"
     return default.format(value)
 
 

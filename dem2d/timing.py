@@ -13,7 +13,7 @@ def run_summary(sim, ncalls0, ndanger0):
     loop = world.allreduce(loop, op=MPI.MAX)
     natoms = sim.atom.count_global()
     msg = sim.message
-    msg(f"Loop time of {loop:.6g} on {sim.nprocs} procs for {nsteps} steps "
+    msg(f"Loop time of {loop:g} on {sim.nprocs} procs for {nsteps} steps "
         f"with {natoms} atoms\n")
     if nsteps > 0 and loop > 0:
         tps = nsteps / loop
@@ -37,22 +37,28 @@ def run_summary(sim, ncalls0, ndanger0):
         avg = col.mean()
         var = col.std() / avg * 100.0 if avg > 0 else 0.0
         tot = avg / loop * 100.0 if loop > 0 else 0.0
-        msg(f"{name:<8}| {col.min():<10.5g} | {avg:<10.5g} | {col.max():<10.5g} "
-            f"| {var:5.1f} | {tot:5.2f}")
+        if name == "Other":
+            msg(f"{name:<8}|            | {avg:<10.5g} |            |       |{tot:6.2f}")
+        else:
+            msg(f"{name:<8}| {col.min():<10.5g} | {avg:<10.5g} | {col.max():<10.5g} "
+                f"|{var:6.1f} |{tot:6.2f}")
     msg("")
     nlocal = world.allgather(sim.atom.nlocal)
     nghost = world.allgather(sim.atom.nghost)
     neighs = world.allgather(int(getattr(sim.neighbor, "nneigh", 0)))
     for label, vals in (("Nlocal", nlocal), ("Nghost", nghost), ("Neighs", neighs)):
         vals = np.array(vals, float)
-        msg(f"{label + ':':<8}{vals.mean():>14.6g} ave {vals.max():>10.6g} max "
-            f"{vals.min():>10.6g} min")
-        hist, _ = np.histogram(vals, bins=10)
+        msg(f"{label + ':':<8}{vals.mean():>14.8g} ave {vals.max():>11.8g} max "
+            f"{vals.min():>11.8g} min")
+        if vals.max() > vals.min():
+            hist, _ = np.histogram(vals, bins=10)
+        else:
+            hist = [len(vals)] + [0] * 9
         msg("Histogram: " + " ".join(str(h) for h in hist))
     total = int(sum(neighs))
     msg("")
     msg(f"Total # of neighbors = {total}")
-    msg(f"Ave neighs/atom = {total / natoms if natoms else 0:.6g}")
+    msg(f"Ave neighs/atom = {total / natoms if natoms else 0:.8g}")
     msg(f"Neighbor list builds = {sim.neighbor.ncalls - ncalls0}")
     msg(f"Dangerous builds = {sim.neighbor.ndanger - ndanger0}")
     msg("")
