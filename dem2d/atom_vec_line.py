@@ -14,8 +14,9 @@ LAMMPS's newer AtomVec styles:
 import numpy as np
 
 from .errors import DemError
+from .kernels import comm as kcomm
 
-FIELDS_COMM = ("x", "theta")
+FIELDS_COMM = ("x", "theta")                     # kernels/comm.py packs these
 FIELDS_COMM_VEL = ("x", "theta", "v", "omega")
 FIELDS_REVERSE = ("f", "torque")
 FIELDS_BORDER = ("x", "tag", "type", "mask", "molecule", "radius", "rmass",
@@ -169,23 +170,27 @@ class AtomVecLine:
         return cols
 
     # ---- forward communication (x, theta; + v, omega) ----------------------
-    def pack_comm(self, idx, shift=None):
-        return self._pack(FIELDS_COMM, idx, shift)
+    def pack_comm(self, idx, shift=None, vel=False):
+        atom = self.atom
+        buf = np.empty((len(idx), 6 if vel else 3))
+        sx, sy = (0.0, 0.0) if shift is None else (float(shift[0]), float(shift[1]))
+        kcomm.pack_comm(atom.x, atom.v, atom.omega, atom.line, self.theta,
+                        np.asarray(idx, np.int64), sx, sy, vel, buf)
+        return buf
 
-    def unpack_comm(self, first, buf):
-        self._unpack_comm(FIELDS_COMM, first, buf)
+    def unpack_comm(self, first, buf, vel=False):
+        atom = self.atom
+        kcomm.unpack_comm(atom.x, atom.v, atom.omega, atom.line, self.theta, first,
+                          buf, vel)
 
     def pack_comm_vel(self, idx, shift=None, vshift=None):
-        return self._pack(FIELDS_COMM_VEL, idx, shift, vshift)
+        buf = self.pack_comm(idx, shift, vel=True)
+        if vshift is not None:
+            buf[:, 3:5] += vshift
+        return buf
 
     def unpack_comm_vel(self, first, buf):
-        self._unpack_comm(FIELDS_COMM_VEL, first, buf)
-
-    def _unpack_comm(self, fields, first, buf):
-        cols = self._unpack_into(fields, first, buf)
-        line = self.atom.line[first:first + len(buf)]
-        isline = line >= 0
-        self.theta[line[isline]] = buf[isline, cols["theta"]]
+        self.unpack_comm(first, buf, vel=True)
 
     # ---- reverse communication (f, torque) -------------------------------
     def pack_reverse(self, first, n):
@@ -196,10 +201,9 @@ class AtomVecLine:
         return buf
 
     def unpack_reverse(self, idx, buf):
-        atom = self.atom
-        # idx may repeat (an atom sent twice, e.g. to both periodic sides)
-        np.add.at(atom.f, idx, buf[:, :2])
-        np.add.at(atom.torque, idx, buf[:, 2])
+        """Sum rows onto atoms ``idx`` (an atom may be listed twice)."""
+        kcomm.unpack_reverse(self.atom.f, self.atom.torque,
+                             np.asarray(idx, np.int64), buf)
 
     # ---- borders (ghost creation) ----------------------------------------
     def pack_border(self, idx, shift=None):
@@ -240,23 +244,41 @@ class AtomVecLine:
 
     def unpack_exchange(self, buf):
         """Append migrated atoms as owned atoms (ghosts must be cleared)."""
-        atom = self.atom
-        if atom.nghost:
-            raise RuntimeError("unpack_exchange with ghosts present")
-        first = atom.nlocal
-        n = len(buf)
-        atom.grow(first + n)
-        cols, size = layout(FIELDS_EXCHANGE)
-        self._unpack_into(FIELDS_EXCHANGE, first, buf)
-        atom.nlocal += n
-        self._bonus_from_rows(first, buf, cols, ghost=False)
-        m = size
-        for fix in atom.extra:
+        first = self.atom.nlocal
+        n = self._append_owned(FIELDS_EXCHANGE, buf)
+        m = layout(FIELDS_EXCHANGE)[1]
+        for fix in self.atom.extra:
             m += fix.unpack_exchange(first, buf[:, m:])
         return n
 
-    pack_restart = pack_exchange
-    unpack_restart = unpack_exchange
+    def _append_owned(self, fields, buf):
+        atom = self.atom
+        if atom.nghost:
+            raise RuntimeError("appending owned atoms with ghosts present")
+        first = atom.nlocal
+        n = len(buf)
+        atom.grow(first + n)
+        cols = self._unpack_into(fields, first, buf)
+        atom.nlocal += n
+        self._bonus_from_rows(first, buf, cols, ghost=False)
+        return n
+
+    def pack_restart(self, idx, extras=True):
+        """Restart rows of owned atoms ``idx``: the FIELDS_RESTART columns, and a
+        list with one block per ``atom.extra`` fix (its ``pack_restart(idx)`` if it
+        has one, else its ``pack_exchange(idx)``), see dem2d/restart.py."""
+        buf = self._pack(FIELDS_RESTART, idx)
+        blocks = []
+        if extras:
+            for fix in self.atom.extra:
+                pack = getattr(fix, "pack_restart", None) or fix.pack_exchange
+                blocks.append(pack(idx))
+        return buf, blocks
+
+    def unpack_restart(self, buf):
+        """Append owned atoms from FIELDS_RESTART rows (per-atom fix state is
+        given back by the restart reader once the fixes exist)."""
+        return self._append_owned(FIELDS_RESTART, buf)
 
     # ---- data file -------------------------------------------------------------
     def data_atom(self, tags, values, coords):

@@ -113,7 +113,14 @@ class Neighbor:
         self.cutneigh = np.where(cut > 0, cut + self.skin, 0.0)
         self.cutneighsq = self.cutneigh ** 2
         self.cutneighmax = float(self.cutneigh.max()) if cut.size else self.skin
-        self.rotation = bool(getattr(pair, "needs_rotation_check", False))
+        # pair styles whose terms live on the segments can also prune by
+        # segment distance; then rotation moves the ends and counts for the skin
+        nt1 = nt + 1
+        cutseg = pair.segment_cutoff() if pair is not None and \
+            hasattr(pair, "segment_cutoff") else np.zeros((nt1, nt1))
+        self.cutsegsq = np.where(cutseg > 0, (cutseg + self.skin) ** 2, 0.0)
+        self.rotation = bool(getattr(pair, "needs_rotation_check", False)) or \
+            bool(np.any(cutseg > 0))
         self.exclude_type = np.zeros((nt + 1, nt + 1), np.bool_)
         for a, b in self.exclude_types:
             if not (1 <= a <= nt and 1 <= b <= nt):
@@ -178,12 +185,14 @@ class Neighbor:
             binsize *= 2.0
             nb = np.maximum(np.ceil(span / binsize).astype(np.int64), 1)
         head, nxt = kn.bin_atoms(x, nall, lo, binsize, nb[0], nb[1])
+        e1, e2 = atom.avec.endpoints(nall)
+        ends = np.hstack([e1, e2])
         while True:
             need = kn.build_half(x, atom.tag, atom.type, atom.molecule, atom.mask,
                                  n, nall, self.cutneighsq, head, nxt, lo, binsize,
                                  nb[0], nb[1], self.newton, self.exclude_mol_bits,
-                                 self.exclude_type, self.neigh, self.numneigh,
-                                 self.firstneigh)
+                                 self.exclude_type, ends, self.cutsegsq,
+                                 self.neigh, self.numneigh, self.firstneigh)
             if need <= len(self.neigh):
                 break
             self.neigh = np.zeros(int(need * 1.2) + 1024, np.int64)

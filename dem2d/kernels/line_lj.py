@@ -6,10 +6,11 @@ are closer than ``cut`` interact through every sub-particle pair closer than
 ``cutsub`` (plain 12-6 LJ, no shift).  A point particle is one sub-particle.
 
 LAMMPS loops over all n_i x n_j sub-particle pairs of every rod pair within
-the centre cutoff.  Here two cheaper tests skip terms that cannot contribute,
-so the sum has exactly the same terms as LAMMPS's:
-- a rod pair whose rows of sub-particles are farther apart than the
-  sub-cutoff has no sub-particle pair within it;
+the centre cutoff.  Here terms that cannot contribute are skipped, so the sum
+has exactly the same terms as LAMMPS's:
+- the neighbor list holds only rod pairs whose segments come within the
+  sub-cutoff plus the skin (sub-particles lie on the segments; the skin check
+  counts rotation), so most far pairs never reach this kernel;
 - for long rods, the sub-particles of rod j that can lie within the sub-cutoff
   of one sub-particle of rod i form one index range along j, found from the
   projection onto j's axis (widened by one index each side for round-off).
@@ -56,37 +57,6 @@ def discretize(x, line, blen, btheta, atype, subsize, nall):
     return dnum, dfirst, ox, oy, sx, sy
 
 
-@njit(cache=True, inline="always")
-def point_segment_dist2(px, py, ax, ay, bx, by):
-    ex = bx - ax
-    ey = by - ay
-    wx = px - ax
-    wy = py - ay
-    ee = ex * ex + ey * ey
-    t = 0.0
-    if ee > 0.0:
-        t = min(max((wx * ex + wy * ey) / ee, 0.0), 1.0)
-    dx = wx - t * ex
-    dy = wy - t * ey
-    return dx * dx + dy * dy
-
-
-@njit(cache=True, inline="always")
-def segment_dist2(ax, ay, bx, by, cx, cy, dx, dy):
-    """Squared distance between segments AB and CD in the plane."""
-    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and \
-            ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
-        return 0.0
-    r = point_segment_dist2(ax, ay, cx, cy, dx, dy)
-    r = min(r, point_segment_dist2(bx, by, cx, cy, dx, dy))
-    r = min(r, point_segment_dist2(cx, cy, ax, ay, bx, by))
-    return min(r, point_segment_dist2(dx, dy, ax, ay, bx, by))
-
-
 @njit(cache=True)
 def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
             neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
@@ -116,11 +86,6 @@ def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
             csq = cutsubsq[ti, tj]
             j0 = dfirst[j]
             nj = dnum[j]
-            # rows of sub-particles too far apart: no term of the sum survives
-            if segment_dist2(sx[i0], sy[i0], sx[i0 + ni - 1], sy[i0 + ni - 1],
-                             sx[j0], sy[j0], sx[j0 + nj - 1], sy[j0 + nj - 1]) \
-                    >= csq * (1.0 + 1e-10) + 1e-300:
-                continue
             sig3 = sigma[ti, tj] ** 3
             term2 = 24.0 * epsilon[ti, tj] * sig3 * sig3
             term1 = 2.0 * term2 * sig3 * sig3
@@ -152,23 +117,24 @@ def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
                     mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
                     blo = j0 + max(mlo, 0)
                     bhi = j0 + min(mhi + 1, nj)
+                oxa = ox[a]
+                oya = oy[a]
                 for b in range(blo, bhi):
                     delx = xa - sx[b]
                     dely = ya - sy[b]
                     rsq = delx * delx + dely * dely
-                    if rsq >= csq:
-                        continue
-                    r2inv = 1.0 / rsq
-                    r6inv = r2inv * r2inv * r2inv
-                    fpair = r6inv * (term1 * r6inv - term2) * r2inv
-                    if eflag:
-                        e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
-                    fx = delx * fpair
-                    fy = dely * fpair
-                    fxp += fx
-                    fyp += fy
-                    tqi += ox[a] * fy - oy[a] * fx
-                    tqj += ox[b] * fy - oy[b] * fx
+                    if rsq < csq:
+                        r2inv = 1.0 / rsq
+                        r6inv = r2inv * r2inv * r2inv
+                        fpair = r6inv * (term1 * r6inv - term2) * r2inv
+                        if eflag:
+                            e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
+                        fx = delx * fpair
+                        fy = dely * fpair
+                        fxp += fx
+                        fyp += fy
+                        tqi += oxa * fy - oya * fx
+                        tqj += ox[b] * fy - oy[b] * fx
             f[i, 0] += fxp
             f[i, 1] += fyp
             torque[i] += tqi

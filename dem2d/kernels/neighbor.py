@@ -3,6 +3,8 @@
 import numpy as np
 from numba import njit
 
+from .geometry import segment_dist2
+
 
 @njit(cache=True)
 def bin_atoms(x, nall, lo, binsize, nbx, nby):
@@ -23,7 +25,7 @@ def bin_atoms(x, nall, lo, binsize, nbx, nby):
 @njit(cache=True)
 def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                head, nxt, lo, binsize, nbx, nby, newton, exclude_mol_bits,
-               exclude_type, neigh, numneigh, firstneigh):
+               exclude_type, ends, cutsegsq, neigh, numneigh, firstneigh):
     """Half list: every interacting pair appears once on exactly one rank.
 
     A pair is kept by the rod with the smaller tag (for a rod and its own
@@ -31,6 +33,8 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
     always computed on the rank that owns its smaller-tag rod, whatever the
     decomposition, which is where per-contact history lives.  With newton off
     every owned-ghost pair is kept (the ghost receives no force).
+    When ``cutsegsq`` is non-zero for a type pair, the pair is also dropped if
+    the two segments (``ends``: x1 y1 x2 y2 per rod) are at least that far apart.
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
     """
@@ -61,8 +65,13 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                         dx = xi - x[j, 0]
                         dy = yi - x[j, 1]
                         tj = atype[j]
-                        if dx * dx + dy * dy < cutneighsq[ti, tj] and \
-                                not exclude_type[ti, tj]:
+                        ok = dx * dx + dy * dy < cutneighsq[ti, tj] and \
+                            not exclude_type[ti, tj]
+                        if ok and cutsegsq[ti, tj] > 0.0:
+                            ok = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2],
+                                               ends[i, 3], ends[j, 0], ends[j, 1],
+                                               ends[j, 2], ends[j, 3]) < cutsegsq[ti, tj]
+                        if ok:
                             if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
                                     and (mask[i] & exclude_mol_bits) \
                                     and (mask[j] & exclude_mol_bits):

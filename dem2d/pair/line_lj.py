@@ -60,6 +60,10 @@ class PairLineLJ(Pair):
     def centre_cutoff(self):
         return self.cut.copy()
 
+    def segment_cutoff(self):
+        """Rods whose segments are farther apart than cutsub cannot interact."""
+        return self.cutsub.copy()
+
     def compute(self, eflag):
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
