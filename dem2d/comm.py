@@ -208,7 +208,7 @@ class Comm:
             pack, unpack = avec.pack_comm, avec.unpack_comm
         for s in self.swaps:
             buf = pack(s.sendlist, s.shift)
-            rbuf = self._sendrecv(buf, s.sendproc, s.recvproc, 40)
+            rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
             if s.nrecv:
                 unpack(s.first, rbuf)
 
@@ -217,7 +217,8 @@ class Comm:
         avec = self.sim.atom.avec
         for s in reversed(self.swaps):
             buf = avec.pack_reverse(s.first, s.nrecv)
-            rbuf = self._sendrecv(buf, s.recvproc, s.sendproc, 50)
+            rbuf = self._exchange_known(buf, s.recvproc, s.sendproc,
+                                        len(s.sendlist), 50)
             if len(s.sendlist):
                 avec.unpack_reverse(s.sendlist, rbuf)
 
@@ -238,6 +239,15 @@ class Comm:
         sbuf = buf if buf is not None else np.empty((0, width))
         self.cart.Sendrecv(np.ascontiguousarray(sbuf), dest=dest, sendtag=tag + 1,
                            recvbuf=rbuf, source=source, recvtag=tag + 1)
+        return rbuf
+
+    def _exchange_known(self, buf, dest, source, nrecv, tag):
+        """Sendrecv when the receive count is known from borders (one message)."""
+        if dest == source == self.cart.Get_rank():
+            return buf
+        rbuf = np.empty((nrecv, buf.shape[1]))
+        self.cart.Sendrecv(buf, dest=dest, sendtag=tag, recvbuf=rbuf, source=source,
+                           recvtag=tag)
         return rbuf
 
     def memory_usage(self):

@@ -9,6 +9,7 @@ from .dump import dump_command, dump_modify, undump
 from .errors import DemError
 from .read_data import read_data
 from .region import region_command
+from .restart import read_restart, restart_command, write_restart_command
 from .registry import register
 from .update import run_command
 from .velocity import velocity_command
@@ -53,7 +54,7 @@ def _pair_coeff(sim, args):
     sim.require_box("Pair_coeff")
     if sim.force.pair is None:
         raise DemError("Pair_coeff command without a pair style")
-    sim.force.pair.coeff(args)
+    sim.force.pair_coeff(args)
 
 
 def _fix(sim, args):
@@ -125,6 +126,9 @@ TABLE = {
     "undump": undump,
     "run": run_command,
     "info": _info,
+    "write_restart": write_restart_command,
+    "restart": restart_command,
+    "read_restart": read_restart,
 }
 
 for _name, _fn in TABLE.items():

@@ -11,6 +11,8 @@ class Force:
         self.sim = sim
         self.pair = None
         self.pair_style = None
+        self.pair_args = []
+        self.pair_coeffs = []
         self.newton_pair = True
 
     def set_pair_style(self, args):
@@ -22,6 +24,12 @@ class Force:
         cls = lookup("pair", args[0])
         self.pair = cls(self.sim, args[1:])
         self.pair_style = args[0]
+        self.pair_args = list(args[1:])     # restart files replay these
+        self.pair_coeffs = []
+
+    def pair_coeff(self, args):
+        self.pair.coeff(args)
+        self.pair_coeffs.append(list(args))
 
     def set_newton(self, args):
         if len(args) not in (1, 2) or any(a not in ("on", "off") for a in args):

@@ -41,12 +41,18 @@ class Verlet:
         sim.message(f"  Current step  : {update.ntimestep}")
         sim.message(f"  Time step     : {update.dt:g}")
         sim.atom.count_global()
-        sim.domain.pbc()
-        sim.comm.exchange()
-        sim.comm.borders()
-        sim.neighbor.build()
+        restart = sim.restart_pending      # first run after read_restart
+        if restart is not None:
+            restart.before_setup()
+        if restart is None or not restart.setup_neighbors():
+            sim.domain.pbc()
+            sim.comm.exchange()
+            sim.comm.borders()
+            sim.neighbor.build()
         self.force_compute(update.ntimestep, setup=True)
         sim.modify.setup()
+        if restart is not None:
+            restart.finish()
         mem = (sim.atom.avec.memory_usage() + sim.neighbor.memory_usage()
                + sim.comm.memory_usage()) / 2 ** 20
         mems = sim.world.allgather(mem)

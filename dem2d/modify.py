@@ -81,6 +81,9 @@ class Modify:
         fix = cls(self.sim, fid, group, args[3:])
         fix.style = style
         self.fixes[fid] = fix           # replacing keeps LAMMPS semantics
+        pending = getattr(self.sim, "restart_pending", None)
+        if pending is not None:         # state from read_restart, as LAMMPS
+            pending.restore_fix(fix)
 
     def delete_fix(self, fid):
         if fid not in self.fixes:

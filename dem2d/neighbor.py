@@ -147,10 +147,8 @@ class Neighbor:
     def check_distance(self):
         atom = self.sim.atom
         n = atom.nlocal
-        halflen = atom.radius[:n] if self.rotation else atom.radius[:0]
-        theta = atom.avec.property("theta", n) if self.rotation else self.thetahold
-        dmax = kn.max_displacement_sq(atom.x, self.xhold, theta, self.thetahold,
-                                      halflen, n, self.rotation)
+        dmax = kn.max_displacement_sq(atom.x, self.xhold, atom.line, atom.avec.theta,
+                                      self.thetahold, atom.radius, n, self.rotation)
         trigger = 0.5 * self.skin
         flag = self.sim.world.allreduce(int(dmax > trigger * trigger))
         if flag and self.ago == max(self.every, self.delay):
@@ -166,8 +164,7 @@ class Neighbor:
         self.ncalls += 1
         self.lastcall = sim.update.ntimestep
         self.xhold = atom.x[:n].copy()
-        if self.rotation:
-            self.thetahold = atom.avec.property("theta", n)
+        self.thetahold = kn.rod_angles(atom.line, atom.avec.theta, n)
         if len(self.numneigh) < n:
             self.numneigh = np.zeros(atom.nmax, np.int64)
             self.firstneigh = np.zeros(atom.nmax, np.int64)

@@ -199,6 +199,7 @@ class Output:
         self.sim = sim
         self.thermo = Thermo(sim)
         self.dumps = {}
+        self.restart = None        # `restart N FILE...` schedule (dem2d/restart.py)
         self.defaults_made = False
 
     def ensure_default_computes(self):
@@ -247,6 +248,9 @@ class Output:
                 wrote = True
         if step != self.sim.update.firststep and self.thermo_step(step):
             self.thermo.compute()
+            wrote = True
+        if self.restart is not None and self.restart.due(step):
+            self.restart.write(self.sim)
             wrote = True
         return wrote
 

@@ -54,6 +54,7 @@ class Simulation:
         self.modify = Modify(self)
         self.output = Output(self)
         self.update = Update(self)
+        self.restart_pending = None   # set by read_restart until the next run
         from . import units as _units
         _units.set_units(self, "lj")
 

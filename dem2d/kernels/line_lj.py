@@ -57,11 +57,14 @@ def discretize(x, line, blen, btheta, atype, subsize, nall):
     return dnum, dfirst, ox, oy, sx, sy
 
 
-@njit(cache=True)
+@njit(cache=True, fastmath={"reassoc", "contract"})
 def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
             neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
             subsize, eflag, out):
     """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
+
+    Reassociation lets the compiler vectorise the sub-particle sums; results
+    differ from LAMMPS's summation order only at round-off.
 
     With newton off, a pair with a ghost adds force only to the owned rod and
     half its energy and virial (the other rank adds the other half).

@@ -86,7 +86,17 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
 
 
 @njit(cache=True)
-def max_displacement_sq(x, xhold, theta, thetahold, halflen, nlocal, rotation):
+def rod_angles(line, btheta, n):
+    """theta per atom (0 for point particles)."""
+    out = np.zeros(n)
+    for i in range(n):
+        if line[i] >= 0:
+            out[i] = btheta[line[i]]
+    return out
+
+
+@njit(cache=True)
+def max_displacement_sq(x, xhold, line, btheta, thetahold, halflen, nlocal, rotation):
     """Largest squared displacement of any rod point since the last build.
 
     For rods whose interaction depends on the end points (granular styles),
@@ -97,8 +107,8 @@ def max_displacement_sq(x, xhold, theta, thetahold, halflen, nlocal, rotation):
         dx = x[i, 0] - xhold[i, 0]
         dy = x[i, 1] - xhold[i, 1]
         d = np.sqrt(dx * dx + dy * dy)
-        if rotation:
-            dth = theta[i] - thetahold[i]
+        if rotation and line[i] >= 0:
+            dth = btheta[line[i]] - thetahold[i]
             while dth > np.pi:
                 dth -= 2.0 * np.pi
             while dth < -np.pi:

@@ -1,0 +1,103 @@
+"""Granular contact-model parameters shared by the rod pair styles and fix wall/gran.
+
+The argument list is LAMMPS's ``pair gran/*`` and ``fix wall/gran`` one:
+``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping]``, with ``NULL`` for Kt
+meaning 2/7 Kn and ``NULL`` for gamma_t meaning 1/2 gamma_n.
+
+Force laws (per contact, overlap delta > 0, normal relative velocity v_n,
+effective mass m_eff, effective radius R_eff):
+  hooke:  F_n = Kn delta - gamma_n m_eff v_n
+  hertz:  F_n = sqrt(delta R_eff) (Kn delta - gamma_n m_eff v_n)
+so Kn is force/distance (hooke) or force/area (hertz), gamma_n and gamma_t
+are 1/time, Kt is like Kn, xmu is dimensionless.
+"""
+
+import math
+
+from .errors import DemError
+
+HOOKE, HOOKE_HISTORY, HERTZ_HISTORY = 0, 1, 2
+MODELS = {"hooke": HOOKE, "hooke/history": HOOKE_HISTORY,
+          "hertz/history": HERTZ_HISTORY}
+
+
+class GranModel:
+    """Validated coefficients of one contact model.
+
+    ``coef`` is the float array the kernels take:
+    [Kn, Kt, gamma_n, gamma_t (0 if dampflag is 0), xmu, limit_damping].
+    """
+
+    def __init__(self, model, args, what):
+        if model not in MODELS:
+            raise DemError(f"Unknown granular model {model} in {what} "
+                           "(use hooke, hooke/history or hertz/history)")
+        self.name = model
+        self.model = MODELS[model]
+        self.history = self.model != HOOKE
+        self.hertz = self.model == HERTZ_HISTORY
+        if len(args) not in (6, 7) or (len(args) == 7 and args[6] != "limit_damping"):
+            raise DemError(f"Illegal {what} command: expected Kn Kt gamma_n gamma_t "
+                           "xmu dampflag [limit_damping]")
+        self.kn = _number(args[0], "Kn", what)
+        self.kt = 2.0 / 7.0 * self.kn if args[1] == "NULL" else \
+            _number(args[1], "Kt", what)
+        self.gamman = _number(args[2], "gamma_n", what)
+        self.gammat = 0.5 * self.gamman if args[3] == "NULL" else \
+            _number(args[3], "gamma_t", what)
+        self.xmu = _number(args[4], "xmu", what)
+        try:
+            self.dampflag = int(args[5])
+        except ValueError:
+            self.dampflag = -1
+        self.limit_damping = len(args) == 7
+        if min(self.kn, self.kt, self.gamman, self.gammat, self.xmu) < 0 \
+                or self.xmu > 10000.0 or self.dampflag not in (0, 1):
+            raise DemError(f"Illegal {what} command: coefficients must be >= 0, "
+                           "xmu <= 10000, dampflag 0 or 1")
+        if self.dampflag == 0:
+            self.gammat = 0.0
+
+    @property
+    def coef(self):
+        import numpy as np
+        return np.array([self.kn, self.kt, self.gamman, self.gammat, self.xmu,
+                         1.0 if self.limit_damping else 0.0])
+
+    def contact_time(self, meff, reff, rsum):
+        """Duration of a binary normal collision of effective mass ``meff``.
+
+        Hooke: the damped linear oscillator, t_c = pi / sqrt(Kn/m_eff - (gamma_n/2)^2).
+        Hertz: the same formula with the Hertz stiffness and damping at an
+        overlap of 1% of the contact radius ``rsum`` (Kn and gamma_n times
+        sqrt(0.01 rsum R_eff)).  Returns (t_c, overdamped).
+        """
+        kn, gn = self.kn, self.gamman
+        if self.hertz:
+            poly = math.sqrt(0.01 * rsum * reff)
+            kn, gn = kn * poly, gn * poly
+        w2 = kn / meff - 0.25 * gn * gn
+        if w2 <= 0.0:
+            return math.pi / math.sqrt(kn / meff) if kn > 0 else math.inf, True
+        return math.pi / math.sqrt(w2), False
+
+
+def _number(word, name, what):
+    try:
+        return float(word)
+    except ValueError:
+        raise DemError(f"Illegal {what} command: {name} must be a number, got '{word}'")
+
+
+def report_contact_time(sim, label, tc, overdamped, detail):
+    """The start-of-run line, and a warning when dt > t_c / 10."""
+    dt = sim.update.dt
+    if math.isinf(tc):
+        sim.message(f"  {label}: no normal stiffness, no contact time")
+        return
+    state = " (overdamped: undamped half period)" if overdamped else ""
+    sim.message(f"  {label}: binary contact time t_c = {tc:.6g}{state}, {detail}; "
+                f"timestep = t_c/{tc / dt:.3g}")
+    if dt > tc / 10.0:
+        sim.warning(f"Timestep {dt:g} is larger than t_c/10 = {tc / 10.0:.4g} "
+                    f"({label}): contacts are under-resolved")

@@ -1,0 +1,63 @@
+"""Moving pair contact history between neighbor-list entries and per-rod rows.
+
+Per entry (one neighbor pair jj, four terms k): hdisp[4 jj + k] (2 floats),
+hact[4 jj + k] (touching).  Per owned rod i, up to maxc rows:
+partner[i, s] (tag, -1 = empty), term[i, s], disp[i, s] (2 floats).
+"""
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def count_active(hact, owner, nent, nrod):
+    """Number of touching terms per owner rod."""
+    count = np.zeros(nrod, np.int64)
+    for m in range(nent):
+        for k in range(4):
+            if hact[4 * m + k]:
+                count[owner[m]] += 1
+    return count
+
+
+@njit(cache=True)
+def to_rows(hdisp, hact, owner, ptag, nent, partner, term, disp):
+    """Write every touching term into its owner's rows (rows must be empty)."""
+    fill = np.zeros(partner.shape[0], np.int64)
+    for m in range(nent):
+        i = owner[m]
+        for k in range(4):
+            h = 4 * m + k
+            if hact[h]:
+                s = fill[i]
+                partner[i, s] = ptag[m]
+                term[i, s] = k
+                disp[i, s, 0] = hdisp[h, 0]
+                disp[i, s, 1] = hdisp[h, 1]
+                fill[i] = s + 1
+
+
+@njit(cache=True)
+def from_rows(partner, term, disp, nlocal, tag, neigh, firstneigh, numneigh,
+              hdisp, hact):
+    """Give each stored term to the new list entry of the same partner tag.
+
+    Terms whose partner is not in the list any more are dropped (a touching
+    pair is always listed).  Returns the number of terms placed.
+    """
+    placed = 0
+    maxc = partner.shape[1]
+    for i in range(nlocal):
+        for s in range(maxc):
+            p = partner[i, s]
+            if p < 0:
+                continue
+            for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+                if tag[neigh[jj]] == p:
+                    h = 4 * jj + term[i, s]
+                    hdisp[h, 0] = disp[i, s, 0]
+                    hdisp[h, 1] = disp[i, s, 1]
+                    hact[h] = 1
+                    placed += 1
+                    break
+    return placed

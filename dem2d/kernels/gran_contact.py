@@ -1,0 +1,88 @@
+"""One granular contact: elastic law, normal damping, tangential force (pure functions).
+
+Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
+[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping] (see dem2d/granular.py); model
+0 = hooke, 1 = hooke/history, 2 = hertz/history.
+"""
+
+import math
+
+from numba import njit
+
+HERTZ = 2
+
+
+@njit(cache=True, inline="always")
+def elastic(delta, model, kn, sqrt_reff):
+    """(energy phi, force phi', Hertz factor sqrt(delta R_eff) or 1) for delta > 0."""
+    if model == HERTZ:
+        poly = sqrt_reff * math.sqrt(delta)
+        return 0.4 * kn * delta * delta * poly, kn * delta * poly, poly
+    return 0.5 * kn * delta * delta, kn * delta, 1.0
+
+
+@njit(cache=True, inline="always")
+def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, model, sx, sy,
+                update, dt):
+    """Normal damping and tangential force of one contact.
+
+    n = (nx, ny) points from the other body to this one; vr is this body's
+    velocity minus the other's at the contact point; fel >= 0 is the elastic
+    normal force of this contact.  (sx, sy) is the tangential spring
+    displacement (history models).  Returns (fdamp, ftx, fty, sx, sy): the
+    normal damping force (along n), the tangential force, and the updated
+    displacement (unchanged unless ``update``).
+    """
+    kt = coef[1]
+    gamman = coef[2]
+    gammat = coef[3]
+    xmu = coef[4]
+    vn = vrx * nx + vry * ny
+    fdamp = -gamman * meff * vn * poly
+    fn = fel + fdamp
+    if coef[5] != 0.0 and fn < 0.0:      # limit_damping: never attractive
+        fdamp = -fel
+        fn = 0.0
+    fmax = xmu * abs(fn)
+    vtx = vrx - vn * nx
+    vty = vry - vn * ny
+    if model == 0:
+        # no history: tangential damping capped by Coulomb
+        vt = math.sqrt(vtx * vtx + vty * vty)
+        ft = gammat * meff * vt
+        if ft > fmax:
+            ft = fmax
+        if vt > 0.0:
+            return fdamp, -ft * vtx / vt, -ft * vty / vt, sx, sy
+        return fdamp, 0.0, 0.0, sx, sy
+    # Cundall-Strack spring: rotate into the current tangent plane (keep |s|)
+    s0 = math.sqrt(sx * sx + sy * sy)
+    sn = sx * nx + sy * ny
+    rx = sx - sn * nx
+    ry = sy - sn * ny
+    r = math.sqrt(rx * rx + ry * ry)
+    if r > 0.0:
+        rx *= s0 / r
+        ry *= s0 / r
+    if update:
+        rx += vtx * dt
+        ry += vty * dt
+    ftx = -poly * (kt * rx + gammat * meff * vtx)
+    fty = -poly * (kt * ry + gammat * meff * vty)
+    fs = math.sqrt(ftx * ftx + fty * fty)
+    if fs > fmax:
+        if rx != 0.0 or ry != 0.0:
+            scale = fmax / fs
+            if update and kt > 0.0:
+                cx = gammat * meff * vtx / kt
+                cy = gammat * meff * vty / kt
+                rx = scale * (rx + cx) - cx
+                ry = scale * (ry + cy) - cy
+            ftx *= scale
+            fty *= scale
+        else:
+            ftx = 0.0
+            fty = 0.0
+    if update:
+        return fdamp, ftx, fty, rx, ry
+    return fdamp, ftx, fty, sx, sy

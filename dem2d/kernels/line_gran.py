@@ -1,0 +1,241 @@
+"""Granular rod-rod contacts: rods as stadiums (segment swept by a disc).
+
+Rods i, j with segments A = [a1, a2], B = [b1, b2] and contact radius R (sum
+of the two half-thicknesses).  Eight central terms, each between two points:
+  vertex-segment k = 0..3: a1->B, a2->B, b1->A, b2->A, distance d_k from the
+    vertex to its closest point on the other segment;
+  vertex-vertex (p, q): a_p - b_q, distance e_pq.
+With overlap delta = R - distance and the elastic potential phi(delta) of the
+model (zero for delta <= 0), the pair energy is
+  U = sum_k phi(R - d_k) - sum_pq phi(R - e_pq)  (>= 0),
+so an end-to-end contact counts once, side-by-side rods have one contact per
+end, and the elastic force is exactly -grad U (continuous through parallel
+alignment).  Damping and friction act on the vertex-segment terms only, each
+weighted by w_k = 1 - 1/2 sum_q phi(R - e_kq) / phi(R - d_k) in [0, 1], at
+the contact point (middle of the overlap) on both rods alike, so linear and
+angular momentum are conserved exactly and dissipation is never positive.
+
+History (models 1, 2): one tangential displacement per neighbor-list entry
+and term, hdisp[4 jj + k], with hact[4 jj + k] = 1 while the term touches.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .gran_contact import dissipative, elastic
+
+
+@njit(cache=True, inline="always")
+def _closest(px, py, qx, qy, ex, ey, ee):
+    """Closest point to P on the segment Q + t E, t in [0, 1]."""
+    t = ((px - qx) * ex + (py - qy) * ey) / ee
+    if t < 0.0:
+        t = 0.0
+    elif t > 1.0:
+        t = 1.0
+    return qx + t * ex, qy + t * ey
+
+
+@njit(cache=True, inline="always")
+def _crossing(a, b):
+    """Segments a[0]-a[1] and b[0]-b[1] cross properly (interiors intersect)."""
+    ex = a[1, 0] - a[0, 0]
+    ey = a[1, 1] - a[0, 1]
+    gx = b[1, 0] - b[0, 0]
+    gy = b[1, 1] - b[0, 1]
+    o1 = ex * (b[0, 1] - a[0, 1]) - ey * (b[0, 0] - a[0, 0])
+    o2 = ex * (b[1, 1] - a[0, 1]) - ey * (b[1, 0] - a[0, 0])
+    o3 = gx * (a[0, 1] - b[0, 1]) - gy * (a[0, 0] - b[0, 0])
+    o4 = gx * (a[1, 1] - b[0, 1]) - gy * (a[1, 0] - b[0, 0])
+    return ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and \
+        ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0))
+
+
+@njit(cache=True, inline="always")
+def _ends(x, line, blen, btheta, i, out):
+    b = line[i]
+    h = 0.5 * blen[b]
+    c = math.cos(btheta[b]) * h
+    s = math.sin(btheta[b]) * h
+    out[0, 0] = x[i, 0] - c
+    out[0, 1] = x[i, 1] - s
+    out[1, 0] = x[i, 0] + c
+    out[1, 1] = x[i, 1] + s
+    return h
+
+
+@njit(cache=True)
+def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
+            nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
+            update, dt, hdisp, hact, eflag, out, flags):
+    """Add contact forces and torques for every listed pair.
+
+    out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
+    flags[0] = number of crossing pairs (touching segments), flags[1:3] = the
+    tags of the first one (its forces are skipped; the caller stops the run).
+    """
+    history = model != 0
+    kn = coef[0]
+    a = np.empty((2, 2))
+    b = np.empty((2, 2))
+    phivv = np.empty((2, 2))
+    evdwl = 0.0
+    vxx = 0.0
+    vyy = 0.0
+    vxy = 0.0
+    ncross = 0
+    for i in range(nlocal):
+        hi = _ends(x, line, blen, btheta, i, a)
+        xi = x[i, 0]
+        yi = x[i, 1]
+        ri = rad[atype[i]]
+        mi = rmass[i]
+        for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+            j = neigh[jj]
+            rj = rad[atype[j]]
+            rsum = ri + rj
+            xj = x[j, 0]
+            yj = x[j, 1]
+            dxc = xi - xj
+            dyc = yi - yj
+            hj = 0.5 * blen[line[j]]
+            reach = rsum + hi + hj
+            if dxc * dxc + dyc * dyc >= reach * reach:
+                if history:
+                    for k in range(4):
+                        hact[4 * jj + k] = 0
+                continue
+            _ends(x, line, blen, btheta, j, b)
+            crossed = _crossing(a, b)
+            rsq = rsum * rsum
+            mj = rmass[j]
+            meff = mi * mj / (mi + mj)
+            sqrt_reff = math.sqrt(ri * rj / rsum)
+            fxp = 0.0
+            fyp = 0.0
+            tqi = 0.0
+            tqj = 0.0
+            epair = 0.0
+            # vertex-vertex terms (subtracted)
+            for p in range(2):
+                for q in range(2):
+                    phivv[p, q] = 0.0
+                    if crossed:
+                        continue
+                    dx = a[p, 0] - b[q, 0]
+                    dy = a[p, 1] - b[q, 1]
+                    e2 = dx * dx + dy * dy
+                    if e2 >= rsq:
+                        continue
+                    if e2 == 0.0:
+                        crossed = True
+                        continue
+                    e = math.sqrt(e2)
+                    phi, fel, poly = elastic(rsum - e, model, kn, sqrt_reff)
+                    phivv[p, q] = phi
+                    epair -= phi
+                    fx = -fel * dx / e
+                    fy = -fel * dy / e
+                    fxp += fx
+                    fyp += fy
+                    tqi += (a[p, 0] - xi) * fy - (a[p, 1] - yi) * fx
+                    tqj -= (b[q, 0] - xj) * fy - (b[q, 1] - yj) * fx
+            # vertex-segment terms
+            for k in range(4):
+                if crossed:
+                    break
+                if k < 2:
+                    px = a[k, 0]
+                    py = a[k, 1]
+                    ex = b[1, 0] - b[0, 0]
+                    ey = b[1, 1] - b[0, 1]
+                    qx, qy = _closest(px, py, b[0, 0], b[0, 1], ex, ey,
+                                      ex * ex + ey * ey)
+                    pix, piy, pjx, pjy = px, py, qx, qy
+                    vvsum = phivv[k, 0] + phivv[k, 1]
+                else:
+                    px = b[k - 2, 0]
+                    py = b[k - 2, 1]
+                    ex = a[1, 0] - a[0, 0]
+                    ey = a[1, 1] - a[0, 1]
+                    qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey,
+                                      ex * ex + ey * ey)
+                    pix, piy, pjx, pjy = qx, qy, px, py
+                    vvsum = phivv[0, k - 2] + phivv[1, k - 2]
+                dx = pix - pjx
+                dy = piy - pjy
+                d2 = dx * dx + dy * dy
+                h = 4 * jj + k
+                if d2 >= rsq:
+                    if history:
+                        hact[h] = 0
+                    continue
+                if d2 == 0.0:
+                    crossed = True
+                    break
+                d = math.sqrt(d2)
+                delta = rsum - d
+                nx = dx / d
+                ny = dy / d
+                phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
+                epair += phi
+                w = 1.0 - 0.5 * vvsum / phi
+                if w < 0.0:
+                    w = 0.0
+                elif w > 1.0:
+                    w = 1.0
+                # contact point: middle of the overlap along n
+                cx = pix - nx * (ri - 0.5 * delta)
+                cy = piy - ny * (ri - 0.5 * delta)
+                vrx = (v[i, 0] - omega[i] * (cy - yi)) - (v[j, 0] - omega[j] * (cy - yj))
+                vry = (v[i, 1] + omega[i] * (cx - xi)) - (v[j, 1] + omega[j] * (cx - xj))
+                sx = 0.0
+                sy = 0.0
+                if history and hact[h]:
+                    sx = hdisp[h, 0]
+                    sy = hdisp[h, 1]
+                fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
+                                                      meff, coef, model, sx, sy,
+                                                      update, dt)
+                if history:
+                    hdisp[h, 0] = sx
+                    hdisp[h, 1] = sy
+                    hact[h] = 1
+                fn = fel + w * fdamp
+                fx = fn * nx + w * ftx
+                fy = fn * ny + w * fty
+                fxp += fx
+                fyp += fy
+                tqi += (cx - xi) * fy - (cy - yi) * fx
+                tqj -= (cx - xj) * fy - (cy - yj) * fx
+            if crossed:
+                if ncross == 0:
+                    flags[1] = tag[i]
+                    flags[2] = tag[j]
+                ncross += 1
+                if history:
+                    for k in range(4):
+                        hact[4 * jj + k] = 0
+                continue
+            f[i, 0] += fxp
+            f[i, 1] += fyp
+            torque[i] += tqi
+            scale = 1.0
+            if newton or j < nlocal:
+                f[j, 0] -= fxp
+                f[j, 1] -= fyp
+                torque[j] += tqj
+            else:
+                scale = 0.5
+            if eflag:
+                evdwl += scale * epair
+                vxx += scale * dxc * fxp
+                vyy += scale * dyc * fyp
+                vxy += scale * dxc * fyp
+    out[0] = evdwl
+    out[1] = vxx
+    out[2] = vyy
+    out[3] = vxy
+    flags[0] = ncross

@@ -1,0 +1,703 @@
+"""Restart files (HDF5 through h5py): ``write_restart``, ``restart``, ``read_restart``.
+
+Format ``dem2d restart`` version 1, self-describing:
+
+* root attributes: ``format``, ``version``, ``units``, ``dimension``, box
+  (``boxlo``, ``boxhi``, ``zlo``, ``zhi``), ``boundary``, ``ntimestep``,
+  ``atime``, ``atimestep``, ``dt``, ``ntypes``, ``natoms``, ``nprocs`` and
+  ``procgrid`` of the writer, ``groups`` (JSON list of names, mask bit k =
+  name k), ``newton_pair``, ``comm_vel``, ``comm_cutoff``, ``pair_style``
+  (JSON ``[style, args...]``) and ``pair_coeffs`` (JSON list of the
+  ``pair_coeff`` argument lists, replayed on reading), ``complete`` (written
+  last);
+* ``atoms/<field>``: one dataset per field of ``AtomVecLine.pack_restart``
+  (x, tag, type, mask, image, v, molecule, rmass, radius, omega, lineflag,
+  length, theta) plus f and torque, rows ordered rank by rank, each rank's rows
+  in its own owned order; ``atoms/rank_counts`` gives the rows per rank;
+* ``neighbor/``: the neighbor-list state of the writer (attributes ``ago``,
+  ``skin``, ... and per-rod ``xhold`` [, ``thetahold``]) when the lists were
+  current for the owned rods;
+* ``extra/<fix-ID>``: per-rod state of each fix in ``sim.atom.extra``
+  (contact history ...), ``(natoms, m)`` float64, attribute ``style``;
+* ``fixes/<fix-ID>``, ``pair_state``: JSON text of ``write_restart_state()``.
+
+Protocols for styles that have state (all optional):
+
+* fixes in ``sim.atom.extra``: ``pack_restart(idx) -> (len(idx), m)`` float64
+  (default: ``pack_exchange``) and ``unpack_restart(first, buf)`` (default:
+  ``unpack_exchange``), which writes rows into owned rods first..first+len-1.
+  Rows are zero-padded to the widest rank's width.  The state is given back to
+  the fix with the same ID and style that is in ``atom.extra`` when the first
+  run after ``read_restart`` is set up (before rods migrate);
+* any fix: ``write_restart_state() -> dict`` (arrays, numbers, strings, nested
+  dicts, e.g. ``generator.bit_generator.state``; called on every rank, rank 0's
+  value is written) and ``read_restart_state(d)``, called on every rank when a
+  fix with the same ID and style is defined after ``read_restart`` (as LAMMPS
+  does), and once more at the end of the first run's setup; it must be
+  idempotent.  The pair style may implement the same two methods.
+
+Exact continuation: when the first run after ``read_restart`` starts at the
+restart's step, on the writer's number of ranks and processor grid, with the
+same timestep, pair style and coefficients, neighbor and comm settings, its
+setup rebuilds ghosts and neighbor lists from the positions at the writer's
+last neighbor build (so lists, ghost order and summation order are the
+writer's), skips pbc/exchange, and ends by putting back the written forces,
+torques, per-rod fix state and fix/pair state.  The run then continues bit for
+bit.  Otherwise setup reneighbors as usual (results agree to round-off).
+
+Writing never holds all rods on one rank: rank 0 receives each rank's rows in
+chunks of at most ``CHUNK_ROWS`` and writes them to a temporary file in the
+target's folder, renamed over the target when complete.
+"""
+
+import json
+import os
+import time
+
+import numpy as np
+from mpi4py import MPI
+
+from .atom_vec_line import FIELDS_RESTART, layout
+from .errors import DemError
+
+FORMAT = "dem2d restart"
+VERSION = 1
+CHUNK_ROWS = 1 << 19
+INT_FIELDS = {"tag": np.int64, "type": np.int32, "mask": np.int32,
+              "image": np.int32, "molecule": np.int64, "lineflag": np.int8}
+TAG_TOKEN, TAG_ROWS = 7301, 7302
+
+
+def _chunk_rows():
+    return max(int(os.environ.get("DEM2D_RESTART_CHUNK", CHUNK_ROWS)), 1)
+
+
+# ---- JSON with numpy arrays (fix and RNG states) ------------------------------
+def _encode(obj):
+    if isinstance(obj, np.ndarray):
+        return {"__ndarray__": obj.tolist(), "dtype": obj.dtype.str,
+                "shape": list(obj.shape)}
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, dict):
+        return {str(k): _encode(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_encode(v) for v in obj]
+    return obj
+
+
+def _decode(obj):
+    if isinstance(obj, dict):
+        if "__ndarray__" in obj:
+            return np.array(obj["__ndarray__"], dtype=np.dtype(obj["dtype"])).reshape(
+                obj["shape"])
+        return {k: _decode(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_decode(v) for v in obj]
+    return obj
+
+
+def dumps_state(state):
+    return json.dumps(_encode(state))
+
+
+def loads_state(text):
+    return _decode(json.loads(text))
+
+
+# ---- per-rod columns ------------------------------------------------------------
+def _as_rows(block):
+    block = np.asarray(block, np.float64)
+    return block[:, None] if block.ndim == 1 else block
+
+
+class Schema:
+    """Columns of a restart row: (dataset name, dtype, column or slice, 2-D?)."""
+
+    def __init__(self, neighbor_state, rotation, extras):
+        cols, m = layout(FIELDS_RESTART)
+        self.entries = [(f"atoms/{name}", INT_FIELDS.get(name, np.float64),
+                         cols[name]) for name in FIELDS_RESTART]
+        self.width = m
+        self.base_width = m
+        self._add("atoms/f", 2)
+        self._add("atoms/torque", 1)
+        if neighbor_state:
+            self._add("neighbor/xhold", 2)
+            if rotation:
+                self._add("neighbor/thetahold", 1)
+        self.extras = []
+        for fid, width in extras:
+            sl = slice(self.width, self.width + width)
+            self.entries.append((f"extra/{fid}", np.float64, sl))
+            self.extras.append((fid, sl))
+            self.width += width
+
+    def _add(self, name, width):
+        col = slice(self.width, self.width + width) if width > 1 else self.width
+        self.entries.append((name, np.float64, col))
+        self.width += width
+
+
+def _local_rows(sim, idx, schema, neighbor_state, rotation):
+    atom = sim.atom
+    base, blocks = atom.avec.pack_restart(idx)
+    parts = [base, atom.f[idx], atom.torque[idx, None]]
+    if neighbor_state:
+        parts.append(sim.neighbor.xhold[idx])
+        if rotation:
+            parts.append(sim.neighbor.thetahold[idx, None])
+    for block, (_, sl) in zip(blocks, schema.extras):
+        block = _as_rows(block)
+        pad = np.zeros((len(idx), sl.stop - sl.start))
+        pad[:, :block.shape[1]] = block
+        parts.append(pad)
+    return np.hstack(parts)
+
+
+# ---- writing ----------------------------------------------------------------------
+def _json_attr(value):
+    return json.dumps(value)
+
+
+def _header(sim, fh, counts, neighbor_state, rotation):
+    dom, update, comm, nb = sim.domain, sim.update, sim.comm, sim.neighbor
+    force = sim.force
+    from . import __version__
+    a = fh.attrs
+    a["format"] = FORMAT
+    a["version"] = VERSION
+    a["dem2d_version"] = __version__
+    a["units"] = sim.units
+    a["dimension"] = sim.dimension
+    a["boxlo"] = dom.boxlo
+    a["boxhi"] = dom.boxhi
+    a["zlo"] = dom.zlo
+    a["zhi"] = dom.zhi
+    a["boundary"] = _json_attr(dom.boundary)
+    a["ntimestep"] = update.ntimestep
+    a["atime"] = update.atime
+    a["atimestep"] = update.atimestep
+    a["dt"] = update.dt
+    a["ntypes"] = sim.atom.ntypes
+    a["natoms"] = int(sum(counts))
+    a["nprocs"] = sim.nprocs
+    a["procgrid"] = np.array(comm.procgrid)
+    a["groups"] = _json_attr(sim.group.names)
+    a["newton_pair"] = int(force.newton_pair)
+    a["comm_vel"] = int(comm.ghost_velocity)
+    a["comm_cutoff"] = comm.cutghostuser
+    a["comm_cutghost"] = comm.cutghost
+    a["pair_style"] = _json_attr(pair_signature(sim)[0])
+    a["pair_coeffs"] = _json_attr(pair_signature(sim)[1])
+    fh.create_dataset("atoms/rank_counts", data=np.array(counts, np.int64))
+    g = fh.require_group("neighbor")
+    g.attrs["valid"] = int(neighbor_state)
+    g.attrs["rotation"] = int(rotation)
+    if neighbor_state:
+        g.attrs["ago"] = nb.ago
+        g.attrs["lastcall"] = nb.lastcall
+        g.attrs["settings"] = _json_attr(neighbor_settings(sim))
+    fixes = fh.require_group("fixes")
+    for fid, fix in sim.modify.fixes.items():
+        if hasattr(fix, "write_restart_state"):
+            ds = fixes.create_dataset(fid, data=dumps_state(fix.write_restart_state()))
+            ds.attrs["style"] = fix.style
+    pair = force.pair
+    if pair is not None and hasattr(pair, "write_restart_state"):
+        fh.create_dataset("pair_state", data=dumps_state(pair.write_restart_state()))
+
+
+def pair_signature(sim):
+    force = sim.force
+    style = None
+    if force.pair is not None:
+        style = [force.pair_style] + list(force.pair_args)
+    return style, [list(c) for c in force.pair_coeffs]
+
+
+def neighbor_settings(sim):
+    nb, comm = sim.neighbor, sim.comm
+    return dict(skin=nb.skin, style=nb.style, delay=nb.delay, every=nb.every,
+                check=bool(nb.dist_check), once=bool(nb.once),
+                cutneighmax=float(getattr(nb, "cutneighmax", -1.0)),
+                rotation=bool(getattr(nb, "rotation", False)),
+                newton=bool(sim.force.newton_pair), vel=bool(comm.ghost_velocity),
+                cutghost=float(comm.cutghost))
+
+
+def write_restart(sim, path):
+    """Write the whole state to ``path`` (collective; rank 0 does the I/O)."""
+    import h5py
+    atom, world, nb = sim.atom, sim.world, sim.neighbor
+    me = sim.me
+    n = atom.nlocal
+    counts = world.allgather(n)
+    neighbor_state = bool(world.allreduce(
+        int(len(nb.xhold) == n and nb.ncalls > 0 and nb.ago >= 0), op=MPI.MIN))
+    rotation = neighbor_state and bool(world.allreduce(
+        int(bool(getattr(nb, "rotation", False)) and len(nb.thetahold) == n),
+        op=MPI.MIN))
+    widths = [_as_rows(b).shape[1] for b in atom.avec.pack_restart(np.zeros(0, np.int64))[1]]
+    extras = [(fix.id, int(world.allreduce(w, op=MPI.MAX)))
+              for fix, w in zip(atom.extra, widths)]
+    schema = Schema(neighbor_state, rotation, extras)
+    chunk = _chunk_rows()
+    pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
+    folder = os.path.dirname(os.path.abspath(path))
+    tmp = os.path.join(folder, f".{os.path.basename(path)}.tmp{os.getpid()}")
+    fh, err = None, None
+    if me == 0:
+        try:
+            fh = h5py.File(tmp, "w")
+            _header(sim, fh, counts, neighbor_state, rotation)
+            total = int(sum(counts))
+            for name, dtype, col in schema.entries:
+                shape = (total,) if isinstance(col, int) else (total, col.stop - col.start)
+                ds = fh.create_dataset(name, shape=shape, dtype=dtype)
+                if name.startswith("extra/"):
+                    fid = name[6:]
+                    ds.attrs["style"] = sim.modify.fixes[fid].style \
+                        if fid in sim.modify.fixes else ""
+        except (OSError, ValueError, TypeError) as exc:
+            err = f"Cannot write restart file {path}: {_one_line(exc)}"
+            if fh is not None:
+                fh.close()
+                _remove(tmp)
+            fh = None
+    err = world.bcast(err)
+    if err:
+        raise DemError(err)
+    if me == 0:
+        try:
+            row = 0
+            for rank, count in enumerate(counts):
+                if count and rank:
+                    world.send(True, dest=rank, tag=TAG_TOKEN)
+                for start in range(0, count, chunk):
+                    k = min(chunk, count - start)
+                    if rank == 0:
+                        rows = _local_rows(sim, np.arange(start, start + k), schema,
+                                           neighbor_state, rotation)
+                    else:
+                        rows = np.empty((k, schema.width))
+                        world.Recv(rows, source=rank, tag=TAG_ROWS)
+                    for name, dtype, col in schema.entries:
+                        fh[name][row:row + k] = rows[:, col].astype(dtype)
+                    row += k
+                    if pause:
+                        fh.flush()
+                        time.sleep(pause)
+            fh.attrs["complete"] = 1
+            fh.close()
+            fh = None
+            os.replace(tmp, path)
+        except OSError as exc:
+            if fh is not None:
+                fh.close()
+            _remove(tmp)
+            raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
+                           collective=False)
+    elif n:
+        world.recv(source=0, tag=TAG_TOKEN)
+        for start in range(0, n, chunk):
+            k = min(chunk, n - start)
+            rows = _local_rows(sim, np.arange(start, start + k), schema,
+                               neighbor_state, rotation)
+            world.Send(np.ascontiguousarray(rows), dest=0, tag=TAG_ROWS)
+    world.Barrier()
+
+
+def _remove(path):
+    try:
+        os.remove(path)
+    except OSError:
+        pass
+
+
+def _one_line(exc):
+    return " ".join(str(exc).split())
+
+
+def write_restart_command(sim, args):
+    sim.require_box("Write_restart")
+    if len(args) != 1:
+        raise DemError("Illegal write_restart command: expected FILE "
+                       "(fileper/nfile are not needed: dem2d writes one HDF5 file)")
+    path = args[0].replace("*", str(sim.update.ntimestep))
+    write_restart(sim, path)
+
+
+class RestartSchedule:
+    """``restart N FILE`` (``*`` -> step) or ``restart N FILE1 FILE2`` (alternating)."""
+
+    def __init__(self, every, files):
+        self.every = every
+        self.files = files
+        self.toggle = 0
+
+    def due(self, step):
+        return step % self.every == 0
+
+    def write(self, sim):
+        if len(self.files) == 1:
+            path = self.files[0].replace("*", str(sim.update.ntimestep))
+        else:
+            path = self.files[self.toggle]
+            self.toggle = 1 - self.toggle
+        write_restart(sim, path)
+
+
+def restart_command(sim, args):
+    if not args:
+        raise DemError("Illegal restart command: expected N FILE [FILE2]")
+    try:
+        every = int(args[0])
+    except ValueError:
+        raise DemError(f"Illegal restart frequency {args[0]}")
+    if every < 0:
+        raise DemError("Illegal restart frequency: must be >= 0")
+    if every == 0:
+        if len(args) != 1:
+            raise DemError("Illegal restart command: restart 0 takes no file")
+        sim.output.restart = None
+        return
+    files = args[1:]
+    if len(files) not in (1, 2):
+        raise DemError("Illegal restart command: expected N FILE or N FILE1 FILE2")
+    if len(files) == 1 and "*" not in files[0]:
+        files = [files[0] + ".*"]
+    sim.output.restart = RestartSchedule(every, files)
+
+
+# ---- reading ------------------------------------------------------------------------
+def _read_header(path):
+    """Validate the file on rank 0; returns the header dict (or raises DemError)."""
+    import h5py
+    if not os.path.exists(path):
+        raise DemError(f"Cannot open restart file {path}: No such file or directory")
+    if not h5py.is_hdf5(path):
+        raise DemError(f"Invalid restart file {path}: not a dem2d restart file "
+                       "(not an HDF5 file)")
+    try:
+        fh = h5py.File(path, "r")
+    except (OSError, ValueError) as exc:
+        raise DemError(f"Invalid restart file {path}: damaged or truncated "
+                       f"({_one_line(exc)})")
+    try:
+        with fh:
+            a = fh.attrs
+            if a.get("format") != FORMAT:
+                raise DemError(f"Invalid restart file {path}: not a dem2d restart file")
+            if int(a.get("version", -1)) != VERSION:
+                raise DemError(f"Invalid restart file {path}: format version "
+                               f"{a.get('version')} (this dem2d reads version {VERSION})")
+            if int(a.get("complete", 0)) != 1:
+                raise DemError(f"Invalid restart file {path}: incomplete (writer "
+                               "stopped before the end)")
+            head = {k: (v.item() if isinstance(v, np.generic) else v)
+                    for k, v in a.items()}
+            head["boxlo"] = np.array(a["boxlo"], float)
+            head["boxhi"] = np.array(a["boxhi"], float)
+            head["procgrid"] = [int(p) for p in a["procgrid"]]
+            head["rank_counts"] = fh["atoms/rank_counts"][()].astype(np.int64)
+            for key in ("boundary", "groups", "pair_style", "pair_coeffs"):
+                head[key] = json.loads(a[key])
+            natoms = int(a["natoms"])
+            for name in fh["atoms"]:
+                if name != "rank_counts" and len(fh["atoms"][name]) != natoms:
+                    raise DemError(f"Invalid restart file {path}: damaged (dataset "
+                                   f"atoms/{name} has {len(fh['atoms'][name])} rows, "
+                                   f"expected {natoms})")
+            g = fh["neighbor"]
+            head["neighbor"] = {k: (v.item() if isinstance(v, np.generic) else v)
+                                for k, v in g.attrs.items()}
+            if "settings" in head["neighbor"]:
+                head["neighbor"]["settings"] = json.loads(head["neighbor"]["settings"])
+            head["fix_states"] = {fid: (ds.attrs["style"], loads_state(_text(ds[()])))
+                                  for fid, ds in fh["fixes"].items()}
+            head["pair_state"] = loads_state(_text(fh["pair_state"][()])) \
+                if "pair_state" in fh else None
+            head["extras"] = [(fid, fh["extra"][fid].attrs["style"])
+                              for fid in fh["extra"]] if "extra" in fh else []
+            head["datasets"] = _dataset_names(fh)
+            # the last row of every dataset must be readable (catches truncation)
+            for name in head["datasets"]:
+                if natoms:
+                    fh[name][natoms - 1]
+            return head
+    except DemError:
+        raise
+    except Exception as exc:  # h5py raises many kinds for a damaged file
+        raise DemError(f"Invalid restart file {path}: damaged or truncated "
+                       f"({_one_line(exc)})")
+
+
+def _text(value):
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def _dataset_names(fh):
+    names = []
+    for group in ("atoms", "neighbor", "extra"):
+        if group in fh:
+            names += [f"{group}/{k}" for k in fh[group] if k != "rank_counts"]
+    return names
+
+
+def read_restart(sim, args):
+    """The read_restart command: ``read_restart FILE [remap]``."""
+    import h5py
+    from . import create_box, units as _units
+    if not args or len(args) > 2 or (len(args) == 2 and args[1] != "remap"):
+        raise DemError("Illegal read_restart command: expected FILE [remap]")
+    if sim.domain.box_exist:
+        raise DemError("Cannot read_restart after simulation box is defined")
+    path = args[0]
+    head, err = None, None
+    if sim.me == 0:
+        try:
+            head = _read_header(path)
+        except DemError as exc:
+            err = exc.message
+    err = sim.world.bcast(err)
+    if err:
+        raise DemError(err)
+    head = sim.world.bcast(head)
+    sim.message(f"Reading restart file ...\n  restart file = {head['dem2d_version']}, "
+                f"dem2d = {_version()}")
+    # ---- global state
+    _units.set_units(sim, head["units"])
+    sim.dimension = int(head["dimension"])
+    boundary = head["boundary"]
+    sim.domain.set_boundary(["".join(b) for b in boundary])
+    create_box.setup_box(sim, head["ntypes"], head["boxlo"], head["boxhi"],
+                         head["zlo"], head["zhi"])
+    dom = sim.domain
+    sim.message(f"  orthogonal box = ({dom.boxlo[0]:g} {dom.boxlo[1]:g} {dom.zlo:g}) "
+                f"to ({dom.boxhi[0]:g} {dom.boxhi[1]:g} {dom.zhi:g})")
+    update = sim.update
+    update.dt = float(head["dt"])
+    update.ntimestep = int(head["ntimestep"])
+    update.atime = float(head["atime"])
+    update.atimestep = int(head["atimestep"])
+    sim.group.names = list(head["groups"])
+    sim.force.newton_pair = bool(head["newton_pair"])
+    sim.comm.ghost_velocity = bool(head["comm_vel"])
+    sim.comm.cutghostuser = float(head["comm_cutoff"])
+    exact = head["nprocs"] == sim.nprocs and head["procgrid"] == list(sim.comm.procgrid)
+    # ---- per-rod state
+    local, err = None, None
+    try:
+        with h5py.File(path, "r") as fh:
+            local = _read_rows(sim, fh, head, exact)
+    except DemError as exc:
+        err = exc.message
+    except Exception as exc:
+        err = f"Invalid restart file {path}: damaged or truncated ({_one_line(exc)})"
+    errs = [e for e in sim.world.allgather(err) if e]
+    if errs:
+        raise DemError(errs[0])
+    atom = sim.atom
+    cols, size = layout(FIELDS_RESTART)
+    k = len(local["atoms/tag"])
+    base = np.empty((k, size))
+    for name in FIELDS_RESTART:
+        base[:, cols[name]] = local[f"atoms/{name}"]
+    first = atom.nlocal
+    atom.avec.unpack_restart(base)
+    atom.f[first:first + k] = local["atoms/f"]
+    atom.torque[first:first + k] = local["atoms/torque"]
+    atom.count_global()
+    sim.message(f"  {atom.natoms} atoms")
+    if atom.natoms != int(head["natoms"]):
+        raise DemError(f"Restart file {path}: {int(head['natoms']) - atom.natoms} "
+                       "rods are outside the box")
+    # ---- pair style and coefficients
+    style = head["pair_style"]
+    if style:
+        sim.force.set_pair_style(style)
+        for coeff in head["pair_coeffs"]:
+            sim.force.pair_coeff(coeff)
+        if head["pair_state"] is not None and hasattr(sim.force.pair, "read_restart_state"):
+            sim.force.pair.read_restart_state(head["pair_state"])
+    sim.restart_pending = RestartPending(sim, head, local, exact)
+
+
+def _version():
+    from . import __version__
+    return __version__
+
+
+def _wrap(dom, x, image):
+    """Domain.pbc on arrays: wrap periodic dimensions, counting images."""
+    for d in range(2):
+        if not dom.periodicity[d]:
+            continue
+        lo, hi, p = dom.boxlo[d], dom.boxhi[d], dom.prd[d]
+        below = x[:, d] < lo
+        x[below, d] += p
+        image[below, d] -= 1
+        x[below & (x[:, d] >= hi), d] = lo
+        above = x[:, d] >= hi
+        x[above, d] -= p
+        x[above & (x[:, d] < lo), d] = lo
+        image[above, d] += 1
+
+
+def _read_rows(sim, fh, head, exact):
+    """This rank's rows, read in chunks: its own block (exact) or the rows whose
+    centre lies in its subdomain."""
+    natoms = int(head["natoms"])
+    chunk = _chunk_rows()
+    names = head["datasets"]
+    parts = {name: [] for name in names}
+    comm, dom = sim.comm, sim.domain
+    if exact:
+        offsets = np.concatenate([[0], np.cumsum(head["rank_counts"])])
+        lo, hi = int(offsets[sim.me]), int(offsets[sim.me + 1])
+    else:
+        lo, hi = 0, natoms
+    for start in range(lo, hi, chunk):
+        stop = min(start + chunk, hi)
+        if exact:
+            for name in names:
+                parts[name].append(fh[name][start:stop])
+            continue
+        x = fh["atoms/x"][start:stop]
+        image = fh["atoms/image"][start:stop]
+        _wrap(dom, x, image)
+        xs = x.copy()
+        for d in range(2):
+            if not dom.periodicity[d]:
+                xs[:, d] = np.clip(xs[:, d], dom.boxlo[d],
+                                   np.nextafter(dom.boxhi[d], -np.inf))
+        mine = np.all((xs >= comm.sublo) & (xs < comm.subhi), axis=1)
+        if not mine.any():
+            continue
+        for name in names:
+            if name == "atoms/x":
+                parts[name].append(x[mine])
+            elif name == "atoms/image":
+                parts[name].append(image[mine])
+            else:
+                parts[name].append(fh[name][start:stop][mine])
+    out = {}
+    for name in names:
+        if parts[name]:
+            out[name] = np.concatenate(parts[name])
+        else:
+            ds = fh[name]
+            out[name] = np.zeros((0,) + ds.shape[1:], ds.dtype)
+    return out
+
+
+class RestartPending:
+    """What the first run after read_restart still has to give back (see module doc)."""
+
+    def __init__(self, sim, head, local, exact):
+        self.sim = sim
+        self.head = head
+        self.exact = exact
+        self.tag = local["atoms/tag"].astype(np.int64)
+        self.f = local["atoms/f"]
+        self.torque = local["atoms/torque"]
+        self.xhold = local.get("neighbor/xhold")
+        self.thetahold = local.get("neighbor/thetahold")
+        self.extras = {fid: (style, local[f"extra/{fid}"]) for fid, style in head["extras"]}
+        self.fix_states = head["fix_states"]
+
+    # ---- fixes defined after read_restart
+    def restore_fix(self, fix):
+        entry = self.fix_states.get(fix.id)
+        if entry is None or not hasattr(fix, "read_restart_state"):
+            return
+        style, state = entry
+        if style == getattr(fix, "style", None):
+            fix.read_restart_state(state)
+
+    def _positions(self):
+        """Owned positions of the restart rows still here, and which rows they are,
+        when the owned rods are these rows in file order (else None)."""
+        atom = self.sim.atom
+        pos = atom.map_tags(self.tag)
+        keep = pos >= 0
+        if not np.array_equal(pos[keep], np.arange(int(keep.sum()))):
+            return None
+        return pos[keep], keep
+
+    def _apply_extras(self, warn):
+        sim = self.sim
+        found = self._positions()
+        used = set()
+        for fix in sim.atom.extra:
+            entry = self.extras.get(fix.id)
+            if entry is None or entry[0] != getattr(fix, "style", None):
+                continue
+            used.add(fix.id)
+            if found is None:
+                continue
+            pos, keep = found
+            unpack = getattr(fix, "unpack_restart", None) or fix.unpack_exchange
+            unpack(0, entry[1][keep])
+        if warn:
+            for fid in self.extras:
+                if fid not in used:
+                    sim.warning(f"Restart file has per-atom state of fix {fid} "
+                                f"({self.extras[fid][0]}) but no such fix is defined")
+
+    def before_setup(self):
+        """Give per-rod fix state to the fixes that carry it (before migration)."""
+        self._apply_extras(warn=True)
+
+    def same_force_field(self):
+        sim = self.sim
+        style, coeffs = pair_signature(sim)
+        return (style == self.head["pair_style"] and coeffs == self.head["pair_coeffs"]
+                and sim.update.dt == float(self.head["dt"])
+                and sim.update.ntimestep == int(self.head["ntimestep"]))
+
+    def setup_neighbors(self):
+        """Rebuild ghosts and lists exactly as the writer had them; False if not possible."""
+        sim = self.sim
+        atom, nb, comm = sim.atom, sim.neighbor, sim.comm
+        n = atom.nlocal
+        nbh = self.head["neighbor"]
+        ok = (self.exact and self.xhold is not None and bool(nbh.get("valid"))
+              and self.same_force_field()
+              and nbh.get("settings") == neighbor_settings(sim)
+              and n == len(self.tag) and np.array_equal(atom.tag[:n], self.tag)
+              and np.array_equal(sim.domain.boxlo, self.head["boxlo"])
+              and np.array_equal(sim.domain.boxhi, self.head["boxhi"]))
+        if not sim.world.allreduce(int(ok), op=MPI.MIN):
+            return False
+        x_now = atom.x[:n].copy()
+        atom.x[:n] = self.xhold
+        comm.borders()
+        nb.build()
+        atom.x[:n] = x_now
+        comm.forward_comm()
+        nb.ago = int(nbh["ago"])
+        nb.lastcall = int(nbh["lastcall"])
+        if self.thetahold is not None:
+            nb.thetahold = self.thetahold.copy()
+        return True
+
+    def finish(self):
+        """End of the first setup: forces, torques and fix state as written."""
+        sim = self.sim
+        sim.restart_pending = None
+        if not self.same_force_field():
+            return
+        atom = sim.atom
+        pos = atom.map_tags(self.tag)
+        keep = pos >= 0
+        atom.f[pos[keep]] = self.f[keep]
+        atom.torque[pos[keep]] = self.torque[keep]
+        self._apply_extras(warn=False)
+        for fix in sim.modify.fixes.values():
+            self.restore_fix(fix)
+        pair = sim.force.pair
+        if pair is not None and self.head["pair_state"] is not None and \
+                hasattr(pair, "read_restart_state"):
+            pair.read_restart_state(self.head["pair_state"])
