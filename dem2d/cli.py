@@ -7,9 +7,12 @@ traceback appears only with ``DEM2D_DEBUG=1``.
 
 import os
 import sys
+import time
 import traceback
 
 from .errors import DemError
+
+ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
 USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
              [-screen FILE|none] [-echo none|screen|log|both] [-h]
@@ -90,6 +93,8 @@ def main(argv=None):
         sim.close()
         return getattr(sim.input, "exit_status", 0) or 0
     except DemError as err:
+        if os.environ.get("DEM2D_DEBUG") == "1":
+            traceback.print_exc()
         return _fail(sim, err.line(), getattr(err, "command", None), err.collective)
     except KeyboardInterrupt:
         return _fail(sim, "ERROR: interrupted", None, False)
@@ -103,22 +108,40 @@ def main(argv=None):
 
 
 def _fail(sim, line, command, collective):
+    """Print the error once and end every rank without hanging.
+
+    A collective error (raised identically on all ranks) is printed by rank 0
+    and all ranks exit cleanly once a non-blocking barrier shows they all got
+    here.  If some rank does not arrive within a few seconds (the error was
+    raised on this rank only), the job is aborted.
+    """
     from mpi4py import MPI
     world = MPI.COMM_WORLD
-    if os.environ.get("DEM2D_DEBUG") == "1" and sys.exc_info()[0] is not None:
-        traceback.print_exc()
-    if world.Get_rank() == 0 or not collective:
-        text = line + (f"\nLast input line: {command}" if command else "")
+    text = line + (f"\nLast input line: {command}" if command else "")
+    printed = False
+
+    def report():
         sys.stdout.flush()
         print(text, file=sys.stderr, flush=True)
         if sim is not None and sim.logfile is not None:
             sim.logfile.write(text + "\n")
+
+    if world.Get_rank() == 0 or not collective:
+        report()
+        printed = True
     if sim is not None:
         sim.output.close()
-        if sim.logfile is not None:
-            sim.logfile.close()
-    if not collective and world.Get_size() > 1:
-        world.Abort(1)
+    if world.Get_size() > 1:
+        request = world.Ibarrier()
+        deadline = time.monotonic() + ABORT_WAIT
+        while not request.Test():
+            if time.monotonic() > deadline:
+                if not printed:
+                    report()
+                world.Abort(1)
+            time.sleep(0.01)
+    if sim is not None and sim.logfile is not None:
+        sim.logfile.close()
     return 1
 
 

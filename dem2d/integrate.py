@@ -1,9 +1,11 @@
 """The run loop, in the step order of LAMMPS's src/verlet.cpp."""
 
+import numpy as np
 from mpi4py import MPI
 
 from .errors import DemError
-from .timer import SECTIONS
+
+BIG_TAG = 2 ** 62
 
 
 def init(sim):
@@ -83,6 +85,17 @@ class Verlet:
         if sim.force.newton_pair:
             sim.comm.reverse_comm()
             sim.timer.stamp("Comm")
+        self.check_finite(step)
+
+    def check_finite(self, step):
+        """Stop with the step and rod id when a force or torque is NaN or infinite."""
+        atom = self.sim.atom
+        n = atom.nlocal
+        ok = np.isfinite(atom.f[:n]).all(axis=1) & np.isfinite(atom.torque[:n])
+        bad = int(atom.tag[:n][~ok].min()) if not ok.all() else BIG_TAG
+        bad = self.sim.world.allreduce(bad, op=MPI.MIN)
+        if bad != BIG_TAG:
+            raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
 
     def run(self, nsteps):
         sim = self.sim

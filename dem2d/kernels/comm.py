@@ -3,7 +3,7 @@
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def pack_comm(x, v, omega, line, btheta, sendlist, sx, sy, vel, buf):
     """Rows x0 x1 theta [v0 v1 omega] of the listed atoms, x shifted by (sx, sy)."""
     for k in range(sendlist.shape[0]):
@@ -17,7 +17,7 @@ def pack_comm(x, v, omega, line, btheta, sendlist, sx, sy, vel, buf):
             buf[k, 5] = omega[j]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unpack_comm(x, v, omega, line, btheta, first, buf, vel):
     for k in range(buf.shape[0]):
         i = first + k
@@ -31,7 +31,7 @@ def unpack_comm(x, v, omega, line, btheta, first, buf, vel):
             omega[i] = buf[k, 5]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unpack_reverse(f, torque, sendlist, buf):
     """Add ghost force rows back onto the atoms they were sent from."""
     for k in range(sendlist.shape[0]):

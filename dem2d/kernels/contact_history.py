@@ -9,7 +9,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def count_active(hact, owner, nent, nrod):
     """Number of touching terms per owner rod."""
     count = np.zeros(nrod, np.int64)
@@ -20,7 +20,7 @@ def count_active(hact, owner, nent, nrod):
     return count
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def to_rows(hdisp, hact, owner, ptag, nent, partner, term, disp):
     """Write every touching term into its owner's rows (rows must be empty)."""
     fill = np.zeros(partner.shape[0], np.int64)
@@ -37,7 +37,7 @@ def to_rows(hdisp, hact, owner, ptag, nent, partner, term, disp):
                 fill[i] = s + 1
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def from_rows(partner, term, disp, nlocal, tag, neigh, firstneigh, numneigh,
               hdisp, hact):
     """Give each stored term to the new list entry of the same partner tag.

@@ -3,7 +3,7 @@
 from numba import njit
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def point_segment_dist2(px, py, ax, ay, bx, by):
     ex = bx - ax
     ey = by - ay
@@ -18,7 +18,7 @@ def point_segment_dist2(px, py, ax, ay, bx, by):
     return dx * dx + dy * dy
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def segment_dist2(ax, ay, bx, by, cx, cy, dx, dy):
     """Squared distance between segments AB and CD in the plane."""
     d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)

@@ -1,8 +1,8 @@
 """One granular contact: elastic law, normal damping, tangential force (pure functions).
 
 Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
-[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping] (see dem2d/granular.py); model
-0 = hooke, 1 = hooke/history, 2 = hertz/history.
+[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping] (see dem2d/granular.py); the
+elastic law is Hertz for model 2 (hertz/history), Hooke otherwise.
 """
 
 import math
@@ -12,7 +12,7 @@ from numba import njit
 HERTZ = 2
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def elastic(delta, model, kn, sqrt_reff):
     """(energy phi, force phi', Hertz factor sqrt(delta R_eff) or 1) for delta > 0."""
     if model == HERTZ:
@@ -21,15 +21,16 @@ def elastic(delta, model, kn, sqrt_reff):
     return 0.5 * kn * delta * delta, kn * delta, 1.0
 
 
-@njit(cache=True, inline="always")
-def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, model, sx, sy,
+@njit(cache=True, error_model="numpy", inline="always")
+def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
                 update, dt):
     """Normal damping and tangential force of one contact.
 
     n = (nx, ny) points from the other body to this one; vr is this body's
     velocity minus the other's at the contact point; fel >= 0 is the elastic
     normal force of this contact.  (sx, sy) is the tangential spring
-    displacement (history models).  Returns (fdamp, ftx, fty, sx, sy): the
+    displacement (``history``: Cundall-Strack spring; otherwise the
+    tangential force is pure damping capped by Coulomb).  Returns (fdamp, ftx, fty, sx, sy): the
     normal damping force (along n), the tangential force, and the updated
     displacement (unchanged unless ``update``).
     """
@@ -46,7 +47,7 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, model, sx, sy,
     fmax = xmu * abs(fn)
     vtx = vrx - vn * nx
     vty = vry - vn * ny
-    if model == 0:
+    if not history:
         # no history: tangential damping capped by Coulomb
         vt = math.sqrt(vtx * vtx + vty * vty)
         ft = gammat * meff * vt

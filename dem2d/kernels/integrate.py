@@ -7,7 +7,7 @@ from numba import njit
 INERTIA = 1.0 / 12.0   # I = m l^2 / 12 for a thin rod
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
                      groupbit, nlocal, dtv, dtf):
     """Half-kick v and omega, drift x and theta; theta wrapped to (-pi, pi]."""
@@ -31,7 +31,7 @@ def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
             btheta[b] = theta
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def nve_line_final(v, omega, f, torque, rmass, line, blen, mask, groupbit,
                    nlocal, dtf):
     """Second half-kick of v and omega."""

@@ -15,7 +15,7 @@ weighted by w_k = 1 - 1/2 sum_q phi(R - e_kq) / phi(R - d_k) in [0, 1], at
 the contact point (middle of the overlap) on both rods alike, so linear and
 angular momentum are conserved exactly and dissipation is never positive.
 
-History (models 1, 2): one tangential displacement per neighbor-list entry
+History (``history``): one tangential displacement per neighbor-list entry
 and term, hdisp[4 jj + k], with hact[4 jj + k] = 1 while the term touches.
 """
 
@@ -27,7 +27,7 @@ from numba import njit
 from .gran_contact import dissipative, elastic
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _closest(px, py, qx, qy, ex, ey, ee):
     """Closest point to P on the segment Q + t E, t in [0, 1]."""
     t = ((px - qx) * ex + (py - qy) * ey) / ee
@@ -38,7 +38,7 @@ def _closest(px, py, qx, qy, ex, ey, ee):
     return qx + t * ex, qy + t * ey
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _crossing(a, b):
     """Segments a[0]-a[1] and b[0]-b[1] cross properly (interiors intersect)."""
     ex = a[1, 0] - a[0, 0]
@@ -53,7 +53,7 @@ def _crossing(a, b):
         ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _ends(x, line, blen, btheta, i, out):
     b = line[i]
     h = 0.5 * blen[b]
@@ -66,17 +66,16 @@ def _ends(x, line, blen, btheta, i, out):
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
-            update, dt, hdisp, hact, eflag, out, flags):
+            history, update, dt, hdisp, hact, eflag, out, flags):
     """Add contact forces and torques for every listed pair.
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
     flags[0] = number of crossing pairs (touching segments), flags[1:3] = the
     tags of the first one (its forces are skipped; the caller stops the run).
     """
-    history = model != 0
     kn = coef[0]
     a = np.empty((2, 2))
     b = np.empty((2, 2))
@@ -197,7 +196,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
                     sx = hdisp[h, 0]
                     sy = hdisp[h, 1]
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      meff, coef, model, sx, sy,
+                                                      meff, coef, history, sx, sy,
                                                       update, dt)
                 if history:
                     hdisp[h, 0] = sx

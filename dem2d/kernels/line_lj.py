@@ -25,7 +25,7 @@ from numba import njit
 PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def discretize(x, line, blen, btheta, atype, subsize, nall):
     """Sub-particles of every rod: counts, first index, offsets and positions."""
     dnum = np.ones(nall, np.int64)

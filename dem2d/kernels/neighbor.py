@@ -6,7 +6,7 @@ from numba import njit
 from .geometry import segment_dist2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def bin_atoms(x, nall, lo, binsize, nbx, nby):
     """Linked-list bins: head[bin] -> first atom, nxt[atom] -> next atom."""
     head = np.full(nbx * nby, -1, np.int64)
@@ -22,7 +22,7 @@ def bin_atoms(x, nall, lo, binsize, nbx, nby):
     return head, nxt
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                head, nxt, lo, binsize, nbx, nby, newton, exclude_mol_bits,
                exclude_type, ends, cutsegsq, neigh, numneigh, firstneigh):
@@ -85,7 +85,7 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rod_angles(line, btheta, n):
     """theta per atom (0 for point particles)."""
     out = np.zeros(n)
@@ -95,7 +95,7 @@ def rod_angles(line, btheta, n):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def max_displacement_sq(x, xhold, line, btheta, thetahold, halflen, nlocal, rotation):
     """Largest squared displacement of any rod point since the last build.
 

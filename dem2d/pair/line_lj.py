@@ -65,6 +65,13 @@ class PairLineLJ(Pair):
         return self.cutsub.copy()
 
     def compute(self, eflag):
+        try:
+            self._compute(eflag)
+        except ZeroDivisionError:
+            raise DemError("Two line/lj sub-particles are at zero distance at step "
+                           f"{self.sim.update.ntimestep}", collective=False) from None
+
+    def _compute(self, eflag):
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
         avec = atom.avec

@@ -1,0 +1,77 @@
+"""Granular flat walls against rods (stadiums): one contact per rod end.
+
+A stadium meets a half-plane at its end discs, so each end e (disc of radius
+r = d/2) has overlap delta = r - (signed distance from e to the wall) and the
+elastic energy is sum over ends of phi(delta): exact for a stadium against a
+plane, continuous when a rod lies down flat.  The wall is at rest;
+m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran).  Forces act at the
+middle of the overlap, e - n (r - delta/2).
+
+hist[i, 4 w + 2 end + c]: tangential displacement c of end (0, 1) on wall w
+(0 = lo, 1 = hi), zero when not touching.
+"""
+
+import math
+
+from numba import njit
+
+from .gran_contact import dissipative, elastic
+
+
+@njit(cache=True)
+def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
+            groupbit, nlocal, rad, dim, walls, has, model, coef, history, update,
+            dt, hist):
+    """Add wall forces to rods in the group; returns the elastic energy."""
+    kn = coef[0]
+    energy = 0.0
+    for i in range(nlocal):
+        if not (mask[i] & groupbit) or line[i] < 0:
+            continue
+        bl = line[i]
+        h = 0.5 * blen[bl]
+        c = math.cos(btheta[bl]) * h
+        s = math.sin(btheta[bl]) * h
+        r = rad[atype[i]]
+        sqrt_reff = math.sqrt(r)
+        for w in range(2):
+            if not has[w]:
+                continue
+            sign = 1.0 if w == 0 else -1.0     # wall normal, pointing into the box
+            for end in range(2):
+                ex = x[i, 0] - c if end == 0 else x[i, 0] + c
+                ey = x[i, 1] - s if end == 0 else x[i, 1] + s
+                pos = ex if dim == 0 else ey
+                delta = r - sign * (pos - walls[w])
+                k = 4 * w + 2 * end
+                if delta <= 0.0:
+                    if history:
+                        hist[i, k] = 0.0
+                        hist[i, k + 1] = 0.0
+                    continue
+                nx = sign if dim == 0 else 0.0
+                ny = sign if dim == 1 else 0.0
+                phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
+                energy += phi
+                cx = ex - nx * (r - 0.5 * delta)
+                cy = ey - ny * (r - 0.5 * delta)
+                vrx = v[i, 0] - omega[i] * (cy - x[i, 1])
+                vry = v[i, 1] + omega[i] * (cx - x[i, 0])
+                sx = 0.0
+                sy = 0.0
+                if history:
+                    sx = hist[i, k]
+                    sy = hist[i, k + 1]
+                fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
+                                                      rmass[i], coef, history, sx, sy,
+                                                      update, dt)
+                if history:
+                    hist[i, k] = sx
+                    hist[i, k + 1] = sy
+                fn = fel + fdamp
+                fx = fn * nx + ftx
+                fy = fn * ny + fty
+                f[i, 0] += fx
+                f[i, 1] += fy
+                torque[i] += (cx - x[i, 0]) * fy - (cy - x[i, 1]) * fx
+    return energy
