@@ -5,3 +5,5 @@ from .compute import erotate_asphere, ke, pe, pressure, property_atom, reduce, t
 from .dump import custom  # noqa: F401
 from .fix import enforce2d, nve_line  # noqa: F401
 from .pair import line_lj  # noqa: F401
+from .pair import line_gran  # noqa: F401
+from .fix import gravity, langevin, viscous, wall_gran  # noqa: F401

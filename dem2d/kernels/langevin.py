@@ -20,7 +20,7 @@ S31 = np.uint64(31)
 S11 = np.uint64(11)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def _mix(z):
     """splitmix64 finaliser."""
     z = (z ^ (z >> S30)) * M1
@@ -28,7 +28,7 @@ def _mix(z):
     return z ^ (z >> S31)
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, error_model="numpy", inline="always")
 def uniform(seed, tag, step, comp):
     """Uniform in [0, 1) from (seed, tag, step, comp)."""
     z = _mix(np.uint64(seed) * GOLDEN + np.uint64(tag))
@@ -36,7 +36,7 @@ def uniform(seed, tag, step, comp):
     return float(z >> S11) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def uniforms(seed, tags, step, comp):
     """Vector form of ``uniform`` (for tests)."""
     out = np.empty(len(tags))
@@ -45,7 +45,7 @@ def uniforms(seed, tags, step, comp):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def apply(v, omega, f, torque, rmass, line, blen, tag, atype, mask, groupbit,
           nlocal, ratio, tsqrt, t_period, dt, boltz, mvv2e, ftm2v, seed, step,
           angmom, ascale, fran):

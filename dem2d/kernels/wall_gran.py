@@ -18,7 +18,7 @@ from numba import njit
 from .gran_contact import dissipative, elastic
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             groupbit, nlocal, rad, dim, walls, has, model, coef, history, update,
             dt, hist):

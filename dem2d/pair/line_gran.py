@@ -1,0 +1,160 @@
+"""``pair_style line/gran/hooke | line/gran/hooke/history | line/gran/hertz/history``.
+
+Granular rods: each rod is a stadium (its segment swept by a disc of the
+type's thickness d).  Arguments as LAMMPS's pair gran styles:
+``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping]`` (see dem2d/granular.py
+for the force laws and units).  ``pair_coeff I J d_I d_J`` sets the thickness
+[distance] of types I and J; two rods touch when their segments are closer
+than R_ij = (d_I + d_J)/2.  The contact geometry is in kernels/line_gran.py.
+
+Effective mass m_eff = m_i m_j / (m_i + m_j) (rod masses); Hertz effective
+radius R_eff = r_i r_j / (r_i + r_j) with r = d/2, as LAMMPS's gran/hertz for
+discs of those diameters.  ``pe`` is the elastic normal energy U.
+"""
+
+import numpy as np
+from mpi4py import MPI
+
+from ..errors import DemError
+from ..fix.contact_history import FixContactHistory
+from ..force import Pair
+from ..granular import GranModel, report_contact_time
+from ..kernels import line_gran as kernel
+from ..registry import register
+
+
+class PairLineGran(Pair):
+    model_name = None
+    needs_rotation_check = True
+    needs_ghost_velocity = True
+
+    def __init__(self, sim, args):
+        super().__init__(sim)
+        style = f"pair_style line/gran/{self.model_name}"
+        self.model = GranModel(self.model_name, args, style)
+        # friction history only where it can matter
+        self.history = self.model.history and self.model.xmu > 0.0
+        self.store = FixContactHistory.install(sim) if self.history else None
+        if not self.history:
+            FixContactHistory.uninstall(sim)
+        n = self.ntypes + 1
+        self.thickness = np.zeros(n)
+        self.out = np.zeros(4)
+        self.flags = np.zeros(3, np.int64)
+        self.empty_disp = np.zeros((0, 2))
+        self.empty_act = np.zeros(0, np.int8)
+
+    def coeff(self, args):
+        if len(args) != 4:
+            raise DemError("Incorrect args for pair coefficients: line/gran needs "
+                           "I J d_I d_J (rod thicknesses)")
+        d_i = self.number(args[2], "pair_coeff thickness")
+        d_j = self.number(args[3], "pair_coeff thickness")
+        if not (d_i > 0 and d_j > 0):
+            raise DemError("Invalid rod thickness in pair_coeff: must be > 0")
+        for i, j in self.type_pairs(args[0], args[1]):
+            for t, d in ((i, d_i), (j, d_j)):
+                if self.thickness[t] not in (0.0, d):
+                    raise DemError(f"Inconsistent thickness for atom type {t} in "
+                                   f"pair_coeff: {self.thickness[t]:g} and {d:g}")
+                self.thickness[t] = d
+            self.setflag[i, j] = True
+
+    def check_coeffs(self):
+        missing = [t for t in range(1, self.ntypes + 1) if not self.thickness[t] > 0]
+        if missing:
+            raise DemError("All pair coeffs are not set (no thickness for atom "
+                           f"type {missing[0]})")
+
+    def init(self):
+        sim = self.sim
+        self.check_coeffs()
+        atom = sim.atom
+        n = atom.nlocal
+        if sim.world.allreduce(int(np.any(atom.line[:n] < 0))):
+            raise DemError(f"Pair style line/gran/{self.model_name} requires line "
+                           "particles (lineflag 1) only")
+        self.rad = 0.5 * self.thickness
+        atom.type_thickness = self.thickness.copy()
+        lengths = atom.avec.property("length", n)
+        self.maxlen = float(sim.world.allreduce(float(lengths.max()) if n else 0.0,
+                                                op=MPI.MAX))
+        self.rsum = self.rad[:, None] + self.rad[None, :]
+        self.coef = self.model.coef
+        self.mflag = np.int64(self.model.model)
+        self._report_contact_time()
+
+    def centre_cutoff(self):
+        """Centres farther apart than R_ij + longest rod cannot touch."""
+        cut = self.rsum + self.maxlen
+        cut[0, :] = cut[:, 0] = 0.0
+        return cut
+
+    def _report_contact_time(self):
+        """t_c of the stiffest type pair, with the lightest rods of each type."""
+        sim = self.sim
+        atom = sim.atom
+        n = atom.nlocal
+        nt = self.ntypes
+        lightest = np.full(nt + 1, np.inf)
+        np.minimum.at(lightest, atom.type[:n], atom.rmass[:n])
+        glob = np.empty_like(lightest)
+        sim.world.Allreduce(lightest, glob, op=MPI.MIN)
+        best = None
+        for i in range(1, nt + 1):
+            for j in range(i, nt + 1):
+                mi, mj = glob[i], glob[j]
+                if not (np.isfinite(mi) and np.isfinite(mj)):
+                    continue
+                meff = mi * mj / (mi + mj)
+                ri, rj = self.rad[i], self.rad[j]
+                tc, over = self.model.contact_time(meff, ri * rj / (ri + rj), ri + rj)
+                if best is None or tc < best[0]:
+                    best = (tc, over, i, j, meff)
+        if best is None:
+            return
+        tc, over, i, j, meff = best
+        report_contact_time(sim, f"pair line/gran/{self.model_name}", tc, over,
+                            f"types {i} {j}, m_eff = {meff:.6g} (lightest rods)")
+
+    def compute(self, eflag):
+        sim = self.sim
+        atom, nb = sim.atom, sim.neighbor
+        avec = atom.avec
+        if self.history:
+            self.store.prepare()
+            hdisp, hact = self.store.hdisp, self.store.hact
+        else:
+            hdisp, hact = self.empty_disp, self.empty_act
+        # as LAMMPS: the setup force computation does not advance history
+        update = sim.update.ntimestep != sim.update.firststep
+        kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque, atom.line,
+                       avec.length, avec.theta, atom.type, atom.rmass, atom.tag,
+                       atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
+                       bool(sim.force.newton_pair), self.rad, self.mflag, self.coef,
+                       bool(self.history), bool(update), float(sim.update.dt),
+                       hdisp, hact, bool(eflag), self.out, self.flags)
+        if self.flags[0]:
+            raise DemError(f"Crossing rods at step {sim.update.ntimestep}: "
+                           f"{int(self.flags[0])} pair(s) of segments intersect, "
+                           f"first rods {int(self.flags[1])} and {int(self.flags[2])} "
+                           "(rods tunnelled through each other: reduce the timestep "
+                           "or raise Kn)", collective=False)
+        if eflag:
+            self.eng_vdwl = self.out[0]
+            self.virial[:] = self.out[1:4]
+
+
+@register("pair", "line/gran/hooke")
+class PairLineGranHooke(PairLineGran):
+    model_name = "hooke"
+
+
+@register("pair", "line/gran/hooke/history")
+class PairLineGranHookeHistory(PairLineGran):
+    model_name = "hooke/history"
+
+
+@register("pair", "line/gran/hertz/history")
+class PairLineGranHertzHistory(PairLineGran):
+    model_name = "hertz/history"
