@@ -263,17 +263,11 @@ class AtomVecLine:
         self._bonus_from_rows(first, buf, cols, ghost=False)
         return n
 
-    def pack_restart(self, idx, extras=True):
-        """Restart rows of owned atoms ``idx``: the FIELDS_RESTART columns, and a
-        list with one block per ``atom.extra`` fix (its ``pack_restart(idx)`` if it
-        has one, else its ``pack_exchange(idx)``), see dem2d/restart.py."""
-        buf = self._pack(FIELDS_RESTART, idx)
-        blocks = []
-        if extras:
-            for fix in self.atom.extra:
-                pack = getattr(fix, "pack_restart", None) or fix.pack_exchange
-                blocks.append(pack(idx))
-        return buf, blocks
+    def pack_restart(self, idx):
+        """Restart rows of owned atoms ``idx`` (FIELDS_RESTART columns).  Per-atom
+        state of ``atom.extra`` fixes is written by dem2d/restart.py as tables
+        keyed by tag (the fixes' own ``pack_restart()``)."""
+        return self._pack(FIELDS_RESTART, idx)
 
     def unpack_restart(self, buf):
         """Append owned atoms from FIELDS_RESTART rows (per-atom fix state is

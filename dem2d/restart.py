@@ -17,18 +17,22 @@ Format ``dem2d restart`` version 1, self-describing:
 * ``neighbor/``: the neighbor-list state of the writer (attributes ``ago``,
   ``skin``, ... and per-rod ``xhold`` [, ``thetahold``]) when the lists were
   current for the owned rods;
-* ``extra/<fix-ID>``: per-rod state of each fix in ``sim.atom.extra``
-  (contact history ...), ``(natoms, m)`` float64, attribute ``style``;
+* ``extra/<fix-ID>/<key>``: per-rod state of each fix in ``sim.atom.extra``
+  (contact history ...), a table of records with a ``tag`` column (the rod
+  each record belongs to); attributes ``style`` and ``kind``;
 * ``fixes/<fix-ID>``, ``pair_state``: JSON text of ``write_restart_state()``.
 
 Protocols for styles that have state (all optional):
 
-* fixes in ``sim.atom.extra``: ``pack_restart(idx) -> (len(idx), m)`` float64
-  (default: ``pack_exchange``) and ``unpack_restart(first, buf)`` (default:
-  ``unpack_exchange``), which writes rows into owned rods first..first+len-1.
-  Rows are zero-padded to the widest rank's width.  The state is given back to
-  the fix with the same ID and style that is in ``atom.extra`` when the first
-  run after ``read_restart`` is set up (before rods migrate);
+* fixes in ``sim.atom.extra`` (per-rod state): ``pack_restart() -> dict`` of
+  equal-length arrays, one record per entry, with a ``tag`` column (the owning
+  rod's tag); not collective; and ``unpack_restart(data)``, which replaces
+  the fix's state by ``data`` (same keys), holding the records of at least
+  the rods this rank owns (records of other rods may be present: ignore them).
+  It is called at the setup of the first run after ``read_restart``, before
+  rods migrate, and again at the end of that setup.  A fix without
+  ``pack_restart`` has its ``pack_exchange`` rows (one per owned rod) written
+  instead and given back through ``unpack_exchange(0, rows)``;
 * any fix: ``write_restart_state() -> dict`` (arrays, numbers, strings, nested
   dicts, e.g. ``generator.bit_generator.state``; called on every rank, rank 0's
   value is written) and ``read_restart_state(d)``, called on every rank when a
@@ -106,53 +110,64 @@ def loads_state(text):
 
 
 # ---- per-rod columns ------------------------------------------------------------
-def _as_rows(block):
-    block = np.asarray(block, np.float64)
-    return block[:, None] if block.ndim == 1 else block
-
-
 class Schema:
-    """Columns of a restart row: (dataset name, dtype, column or slice, 2-D?)."""
+    """Per-rod datasets: (name, dtype, column or slice of a restart row)."""
 
-    def __init__(self, neighbor_state, rotation, extras):
+    def __init__(self, neighbor_state, rotation):
         cols, m = layout(FIELDS_RESTART)
         self.entries = [(f"atoms/{name}", INT_FIELDS.get(name, np.float64),
                          cols[name]) for name in FIELDS_RESTART]
         self.width = m
-        self.base_width = m
         self._add("atoms/f", 2)
         self._add("atoms/torque", 1)
         if neighbor_state:
             self._add("neighbor/xhold", 2)
             if rotation:
                 self._add("neighbor/thetahold", 1)
-        self.extras = []
-        for fid, width in extras:
-            sl = slice(self.width, self.width + width)
-            self.entries.append((f"extra/{fid}", np.float64, sl))
-            self.extras.append((fid, sl))
-            self.width += width
 
     def _add(self, name, width):
         col = slice(self.width, self.width + width) if width > 1 else self.width
         self.entries.append((name, np.float64, col))
         self.width += width
 
+    def columns(self, sim, start, stop, neighbor_state, rotation):
+        """Datasets' values for owned rods start..stop-1."""
+        atom = sim.atom
+        idx = np.arange(start, stop)
+        base = atom.avec.pack_restart(idx)
+        parts = [base, atom.f[idx], atom.torque[idx, None]]
+        if neighbor_state:
+            parts.append(sim.neighbor.xhold[idx])
+            if rotation:
+                parts.append(sim.neighbor.thetahold[idx, None])
+        rows = np.hstack(parts)
+        return {name: rows[:, col].astype(dtype) for name, dtype, col in self.entries}
 
-def _local_rows(sim, idx, schema, neighbor_state, rotation):
-    atom = sim.atom
-    base, blocks = atom.avec.pack_restart(idx)
-    parts = [base, atom.f[idx], atom.torque[idx, None]]
-    if neighbor_state:
-        parts.append(sim.neighbor.xhold[idx])
-        if rotation:
-            parts.append(sim.neighbor.thetahold[idx, None])
-    for block, (_, sl) in zip(blocks, schema.extras):
-        block = _as_rows(block)
-        pad = np.zeros((len(idx), sl.stop - sl.start))
-        pad[:, :block.shape[1]] = block
-        parts.append(pad)
-    return np.hstack(parts)
+
+def _extra_tables(sim):
+    """One table of records per fix in atom.extra: (fix, kind, dict of arrays).
+
+    ``pack_restart()`` records (with a ``tag`` column) where the fix has it;
+    else one row per owned rod from ``pack_exchange`` (called once on every
+    rank: it may be collective), zero-padded to the widest rank.
+    """
+    atom, world = sim.atom, sim.world
+    n = atom.nlocal
+    tables = []
+    for fix in atom.extra:
+        if hasattr(fix, "pack_restart"):
+            data = {k: np.asarray(v) for k, v in fix.pack_restart().items()}
+            if "tag" not in data:
+                raise DemError(f"Fix {fix.id}: pack_restart() must give a tag column")
+            tables.append((fix, "records", data))
+        else:
+            rows = np.asarray(fix.pack_exchange(np.arange(n)), np.float64).reshape(n, -1)
+            width = int(world.allreduce(rows.shape[1], op=MPI.MAX))
+            pad = np.zeros((n, width))
+            pad[:, :rows.shape[1]] = rows
+            tables.append((fix, "rows", dict(tag=atom.tag[:n].astype(np.int64),
+                                             rows=pad)))
+    return tables
 
 
 # ---- writing ----------------------------------------------------------------------
@@ -187,9 +202,9 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     a["newton_pair"] = int(force.newton_pair)
     a["comm_vel"] = int(comm.ghost_velocity)
     a["comm_cutoff"] = comm.cutghostuser
-    a["comm_cutghost"] = comm.cutghost
-    a["pair_style"] = _json_attr(pair_signature(sim)[0])
-    a["pair_coeffs"] = _json_attr(pair_signature(sim)[1])
+    style, coeffs = pair_signature(sim)
+    a["pair_style"] = _json_attr(style)
+    a["pair_coeffs"] = _json_attr(coeffs)
     fh.create_dataset("atoms/rank_counts", data=np.array(counts, np.int64))
     g = fh.require_group("neighbor")
     g.attrs["valid"] = int(neighbor_state)
@@ -202,7 +217,7 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     for fid, fix in sim.modify.fixes.items():
         if hasattr(fix, "write_restart_state"):
             ds = fixes.create_dataset(fid, data=dumps_state(fix.write_restart_state()))
-            ds.attrs["style"] = fix.style
+            ds.attrs["style"] = getattr(fix, "style", "")
     pair = force.pair
     if pair is not None and hasattr(pair, "write_restart_state"):
         fh.create_dataset("pair_state", data=dumps_state(pair.write_restart_state()))
@@ -226,6 +241,21 @@ def neighbor_settings(sim):
                 cutghost=float(comm.cutghost))
 
 
+class _Table:
+    """Rows of one table, rank by rank: ``counts`` per rank, ``get(start, stop)``
+    gives this rank's rows as {dataset: array}; ``specs`` (dataset, dtype,
+    trailing shape) is the same on every rank."""
+
+    def __init__(self, counts, specs, get):
+        self.counts, self.specs, self.get = counts, specs, get
+
+
+def _specs_of(sim, data, prefix):
+    """(dataset, dtype, trailing shape) of a dict of arrays, as on rank 0."""
+    local = [(f"{prefix}/{k}", v.dtype.str, v.shape[1:]) for k, v in sorted(data.items())]
+    return sim.world.bcast(local)
+
+
 def write_restart(sim, path):
     """Write the whole state to ``path`` (collective; rank 0 does the I/O)."""
     import h5py
@@ -238,10 +268,27 @@ def write_restart(sim, path):
     rotation = neighbor_state and bool(world.allreduce(
         int(bool(getattr(nb, "rotation", False)) and len(nb.thetahold) == n),
         op=MPI.MIN))
-    widths = [_as_rows(b).shape[1] for b in atom.avec.pack_restart(np.zeros(0, np.int64))[1]]
-    extras = [(fix.id, int(world.allreduce(w, op=MPI.MAX)))
-              for fix, w in zip(atom.extra, widths)]
-    schema = Schema(neighbor_state, rotation, extras)
+    schema = Schema(neighbor_state, rotation)
+    tables = [_Table(counts, [(name, np.dtype(dt).str, ()) if isinstance(col, int)
+                              else (name, np.dtype(dt).str, (col.stop - col.start,))
+                              for name, dt, col in schema.entries],
+                     lambda a, b: schema.columns(sim, a, b, neighbor_state, rotation))]
+    extra_attrs = []
+    for fix, kind, data in _extra_tables(sim):
+        prefix = f"extra/{fix.id}"
+        k = len(data["tag"])
+        specs = _specs_of(sim, data, prefix)
+        for name, dt, trail in specs:
+            key = name[len(prefix) + 1:]
+            if key not in data:
+                raise DemError(f"Fix {fix.id}: restart records differ across ranks",
+                               collective=False)
+            data[key] = np.ascontiguousarray(data[key], dtype=np.dtype(dt)).reshape(
+                (k,) + tuple(trail))
+        tables.append(_Table(world.allgather(k), specs,
+                             lambda a, b, d=data, p=prefix: {
+                                 f"{p}/{key}": v[a:b] for key, v in d.items()}))
+        extra_attrs.append((prefix, getattr(fix, "style", ""), kind))
     chunk = _chunk_rows()
     pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
     folder = os.path.dirname(os.path.abspath(path))
@@ -251,14 +298,13 @@ def write_restart(sim, path):
         try:
             fh = h5py.File(tmp, "w")
             _header(sim, fh, counts, neighbor_state, rotation)
-            total = int(sum(counts))
-            for name, dtype, col in schema.entries:
-                shape = (total,) if isinstance(col, int) else (total, col.stop - col.start)
-                ds = fh.create_dataset(name, shape=shape, dtype=dtype)
-                if name.startswith("extra/"):
-                    fid = name[6:]
-                    ds.attrs["style"] = sim.modify.fixes[fid].style \
-                        if fid in sim.modify.fixes else ""
+            for table in tables:
+                total = int(sum(table.counts))
+                for name, dt, trail in table.specs:
+                    fh.create_dataset(name, shape=(total,) + tuple(trail), dtype=dt)
+            for prefix, style, kind in extra_attrs:
+                fh.require_group(prefix).attrs["style"] = style
+                fh[prefix].attrs["kind"] = kind
         except (OSError, ValueError, TypeError) as exc:
             err = f"Cannot write restart file {path}: {_one_line(exc)}"
             if fh is not None:
@@ -268,44 +314,57 @@ def write_restart(sim, path):
     err = world.bcast(err)
     if err:
         raise DemError(err)
-    if me == 0:
-        try:
-            row = 0
-            for rank, count in enumerate(counts):
-                if count and rank:
-                    world.send(True, dest=rank, tag=TAG_TOKEN)
-                for start in range(0, count, chunk):
-                    k = min(chunk, count - start)
-                    if rank == 0:
-                        rows = _local_rows(sim, np.arange(start, start + k), schema,
-                                           neighbor_state, rotation)
-                    else:
-                        rows = np.empty((k, schema.width))
-                        world.Recv(rows, source=rank, tag=TAG_ROWS)
-                    for name, dtype, col in schema.entries:
-                        fh[name][row:row + k] = rows[:, col].astype(dtype)
-                    row += k
-                    if pause:
-                        fh.flush()
-                        time.sleep(pause)
+    try:
+        for table in tables:
+            _stream(sim, fh, table, chunk, pause)
+        if me == 0:
             fh.attrs["complete"] = 1
             fh.close()
             fh = None
             os.replace(tmp, path)
-        except OSError as exc:
-            if fh is not None:
-                fh.close()
-            _remove(tmp)
-            raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
-                           collective=False)
-    elif n:
-        world.recv(source=0, tag=TAG_TOKEN)
-        for start in range(0, n, chunk):
-            k = min(chunk, n - start)
-            rows = _local_rows(sim, np.arange(start, start + k), schema,
-                               neighbor_state, rotation)
-            world.Send(np.ascontiguousarray(rows), dest=0, tag=TAG_ROWS)
+    except OSError as exc:
+        if fh is not None:
+            fh.close()
+        _remove(tmp)
+        raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
+                       collective=False)
     world.Barrier()
+
+
+def _stream(sim, fh, table, chunk, pause):
+    """Rank 0 writes the table's rows rank by rank, at most ``chunk`` at a time."""
+    world, me = sim.world, sim.me
+    if me != 0:
+        count = table.counts[me]
+        if not count:
+            return
+        world.recv(source=0, tag=TAG_TOKEN)
+        for start in range(0, count, chunk):
+            cols = table.get(start, min(start + chunk, count))
+            for name, dt, trail in table.specs:
+                world.Send(np.ascontiguousarray(cols[name], dtype=dt), dest=0,
+                           tag=TAG_ROWS)
+        return
+    row = 0
+    for rank, count in enumerate(table.counts):
+        if count and rank:
+            world.send(True, dest=rank, tag=TAG_TOKEN)
+        for start in range(0, count, chunk):
+            k = min(chunk, count - start)
+            if rank == 0:
+                cols = table.get(start, start + k)
+            else:
+                cols = {}
+                for name, dt, trail in table.specs:
+                    buf = np.empty((k,) + tuple(trail), dtype=dt)
+                    world.Recv(buf, source=rank, tag=TAG_ROWS)
+                    cols[name] = buf
+            for name, dt, trail in table.specs:
+                fh[name][row:row + k] = cols[name]
+            row += k
+            if pause:
+                fh.flush()
+                time.sleep(pause)
 
 
 def _remove(path):
@@ -418,8 +477,16 @@ def _read_header(path):
                                   for fid, ds in fh["fixes"].items()}
             head["pair_state"] = loads_state(_text(fh["pair_state"][()])) \
                 if "pair_state" in fh else None
-            head["extras"] = [(fid, fh["extra"][fid].attrs["style"])
-                              for fid in fh["extra"]] if "extra" in fh else []
+            head["extras"] = []
+            for fid, g in (fh["extra"].items() if "extra" in fh else ()):
+                keys = sorted(g)
+                if "tag" not in keys or len({len(g[k]) for k in keys}) != 1:
+                    raise DemError(f"Invalid restart file {path}: damaged (extra/{fid})")
+                head["extras"].append((fid, _text(g.attrs["style"]),
+                                       _text(g.attrs["kind"]), keys))
+                if len(g["tag"]):
+                    for k in keys:
+                        g[k][len(g[k]) - 1]
             head["datasets"] = _dataset_names(fh)
             # the last row of every dataset must be readable (catches truncation)
             for name in head["datasets"]:
@@ -439,7 +506,7 @@ def _text(value):
 
 def _dataset_names(fh):
     names = []
-    for group in ("atoms", "neighbor", "extra"):
+    for group in ("atoms", "neighbor"):
         if group in fh:
             names += [f"{group}/{k}" for k in fh[group] if k != "rank_counts"]
     return names
@@ -582,14 +649,29 @@ def _read_rows(sim, fh, head, exact):
                 parts[name].append(image[mine])
             else:
                 parts[name].append(fh[name][start:stop][mine])
-    out = {}
-    for name in names:
-        if parts[name]:
-            out[name] = np.concatenate(parts[name])
-        else:
-            ds = fh[name]
-            out[name] = np.zeros((0,) + ds.shape[1:], ds.dtype)
+    out = {name: _concat(parts[name], fh[name]) for name in names}
+    # per-atom fix state: the records of the rods this rank now owns
+    mine = out["atoms/tag"]
+    out["extras"] = {}
+    for fid, style, kind, keys in head["extras"]:
+        g = fh["extra"][fid]
+        total = len(g["tag"])
+        got = {k: [] for k in keys}
+        for start in range(0, total, chunk):
+            tags = g["tag"][start:start + chunk]
+            sel = np.isin(tags, mine)
+            if sel.any():
+                for k in keys:
+                    got[k].append(tags[sel] if k == "tag" else
+                                  g[k][start:start + chunk][sel])
+        out["extras"][fid] = (style, kind, {k: _concat(got[k], g[k]) for k in keys})
     return out
+
+
+def _concat(parts, ds):
+    if parts:
+        return np.concatenate(parts)
+    return np.zeros((0,) + ds.shape[1:], ds.dtype)
 
 
 class RestartPending:
@@ -604,7 +686,7 @@ class RestartPending:
         self.torque = local["atoms/torque"]
         self.xhold = local.get("neighbor/xhold")
         self.thetahold = local.get("neighbor/thetahold")
-        self.extras = {fid: (style, local[f"extra/{fid}"]) for fid, style in head["extras"]}
+        self.extras = local["extras"]
         self.fix_states = head["fix_states"]
 
     # ---- fixes defined after read_restart
@@ -616,30 +698,25 @@ class RestartPending:
         if style == getattr(fix, "style", None):
             fix.read_restart_state(state)
 
-    def _positions(self):
-        """Owned positions of the restart rows still here, and which rows they are,
-        when the owned rods are these rows in file order (else None)."""
-        atom = self.sim.atom
-        pos = atom.map_tags(self.tag)
-        keep = pos >= 0
-        if not np.array_equal(pos[keep], np.arange(int(keep.sum()))):
-            return None
-        return pos[keep], keep
-
     def _apply_extras(self, warn):
         sim = self.sim
-        found = self._positions()
+        atom = sim.atom
         used = set()
-        for fix in sim.atom.extra:
+        for fix in atom.extra:
             entry = self.extras.get(fix.id)
             if entry is None or entry[0] != getattr(fix, "style", None):
                 continue
+            style, kind, data = entry
             used.add(fix.id)
-            if found is None:
+            if kind == "records":
+                fix.unpack_restart(data)
                 continue
-            pos, keep = found
-            unpack = getattr(fix, "unpack_restart", None) or fix.unpack_exchange
-            unpack(0, entry[1][keep])
+            # one row per rod, for fixes without pack_restart(): owned rods in order
+            pos = atom.map_tags(data["tag"])
+            keep = np.flatnonzero(pos >= 0)
+            keep = keep[np.argsort(pos[keep], kind="stable")]
+            if np.array_equal(pos[keep], np.arange(atom.nlocal)):
+                fix.unpack_exchange(0, data["rows"][keep])
         if warn:
             for fid in self.extras:
                 if fid not in used:

@@ -1,0 +1,185 @@
+"""Restart files: exact continuation, any number of ranks, damaged and foreign files,
+and a writer killed in the middle leaves the previous file intact.
+
+A scene is one entry of SCENES (data file writer + the script lines before and
+after ``read_data``/``read_restart``); a new scene (e.g. frictional rods with
+walls) is one more entry.
+"""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from lammps_ref import mpirun_path, read_dump
+from scenes import ROOT, dem2d_cmd, jittered_rods, run_dem2d, write_scene
+
+pytestmark = pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+
+FIELDS = "id x y vx vy theta omegaz"
+N = 150          # steps before and after the restart
+
+
+def _lj_data(path):
+    rods = jittered_rods(20, 30, 5.0, 0.4, seed=3)
+    write_scene(path, rods, temperature=2.0, seed=8)
+
+
+SCENES = {
+    # name: (data writer, lines after read_data/read_restart that the restart
+    #        does not restore, pair lines restored by read_restart)
+    "line_lj": (_lj_data,
+                """neighbor 0.5 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/line
+fix 2 all enforce2d
+thermo 50
+""",
+                """pair_style line/lj 7.5
+pair_coeff * * 1.0 1.0 1.0 1.0 2.5
+"""),
+}
+
+HEAD = """units lj
+dimension 2
+atom_style line
+boundary {boundary}
+read_data data.rods
+"""
+
+
+def scripts(scene, steps=N):
+    _, settings, pair = SCENES[scene]
+    head = HEAD.format(boundary="p p p") + pair + settings + "timestep 0.002\n"
+    dump = (f"dump d all custom {2 * steps} {{name}} {FIELDS}\n"
+            "dump_modify d sort id format float %.17g\n")
+    full = head + dump.format(name="full.dump") + f"run {2 * steps}\n"
+    first = head + f"run {steps}\nwrite_restart r.h5\n"
+    second = ("read_restart r.h5\n" + settings + dump.format(name="second.dump")
+              + f"run {steps}\n")
+    return full, first, second
+
+
+@pytest.fixture(scope="module", params=sorted(SCENES))
+def scene(request, tmp_path_factory):
+    work = tmp_path_factory.mktemp(request.param.replace("/", "_"))
+    SCENES[request.param][0](str(work / "data.rods"))
+    return request.param, work
+
+
+def final(path, step=2 * N):
+    return read_dump(str(path))[step]["data"]
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_exact_continuation(scene, nprocs):
+    name, work = scene
+    full, first, second = scripts(name)
+    run_dem2d(full, str(work), nprocs=nprocs)
+    run_dem2d(first, str(work), nprocs=nprocs)
+    proc = run_dem2d(second, str(work), nprocs=nprocs)
+    assert "Reading restart file" in proc.stdout
+    a, b = final(work / "full.dump"), final(work / "second.dump")
+    assert a.shape == b.shape and len(a) > 0
+    assert np.array_equal(a, b), f"max diff {np.abs(a - b).max()}"
+
+
+@pytest.mark.parametrize("reader", [1, 3])
+def test_continuation_on_other_rank_counts(scene, reader):
+    name, work = scene
+    full, first, second = scripts(name)
+    run_dem2d(full, str(work), nprocs=2)
+    run_dem2d(first, str(work), nprocs=2)
+    run_dem2d(second, str(work), nprocs=reader)
+    a, b = final(work / "full.dump"), final(work / "second.dump")
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9
+    for k in range(3, a.shape[1]):
+        assert np.abs(a[:, k] - b[:, k]).max() <= 1e-8 * max(np.abs(a[:, k]).max(), 1)
+
+
+def test_periodic_restart_files(tmp_path):
+    _lj_data(str(tmp_path / "data.rods"))
+    _, settings, pair = SCENES["line_lj"]
+    head = HEAD.format(boundary="p p p") + pair + settings
+    text = head + "restart 20 a.h5 b.h5\nrestart 30 s.*.h5\n" \
+        "run 45\nrestart 0\nrun 20\n"
+    # the second restart command replaces the first, as in LAMMPS
+    run_dem2d(text, str(tmp_path))
+    assert sorted(p.name for p in tmp_path.glob("s.*.h5")) == ["s.30.h5"]
+    assert not (tmp_path / "a.h5").exists()
+    text = head + "restart 20 a.h5 b.h5\nrun 65\n"
+    run_dem2d(text, str(tmp_path))
+    import h5py
+    steps = {name: int(h5py.File(tmp_path / name, "r").attrs["ntimestep"])
+             for name in ("a.h5", "b.h5")}
+    assert steps == {"a.h5": 60, "b.h5": 40}
+    # continuing from the middle of a run: the state at step 60
+    text = "read_restart a.h5\n" + settings + "run 0\n"
+    proc = run_dem2d(text, str(tmp_path))
+    assert "Current step  : 60" in proc.stdout
+
+
+def _errors(proc):
+    return [ln for ln in (proc.stdout + proc.stderr).splitlines()
+            if ln.startswith("ERROR:")]
+
+
+def test_damaged_and_foreign_files(tmp_path):
+    import h5py
+    _lj_data(str(tmp_path / "data.rods"))
+    _, settings, pair = SCENES["line_lj"]
+    run_dem2d(HEAD.format(boundary="p p p") + pair + "write_restart good.h5\n",
+              str(tmp_path))
+    data = (tmp_path / "good.h5").read_bytes()
+    (tmp_path / "cut.h5").write_bytes(data[: len(data) // 2])
+    (tmp_path / "text.h5").write_text("this is not a restart file\n")
+    with h5py.File(tmp_path / "other.h5", "w") as fh:
+        fh["x"] = np.arange(10.0)
+    with h5py.File(tmp_path / "future.h5", "w") as fh:
+        fh.attrs["format"] = "dem2d restart"
+        fh.attrs["version"] = 99
+    expect = {"cut.h5": "truncated", "text.h5": "not a dem2d restart",
+              "other.h5": "not a dem2d restart", "future.h5": "version 99",
+              "missing.h5": "No such file"}
+    for nprocs in (1, 2):
+        for name, words in expect.items():
+            proc = run_dem2d(f"read_restart {name}\nrun 0\n", str(tmp_path),
+                             nprocs=nprocs, check=False)
+            assert proc.returncode != 0
+            errs = _errors(proc)
+            assert len(errs) == 1, proc.stdout + proc.stderr
+            assert words in errs[0] and name in errs[0], errs[0]
+    proc = run_dem2d("read_restart good.h5\nrun 0\n", str(tmp_path))
+    assert "600 atoms" in proc.stdout
+
+
+def test_killed_writer_leaves_previous_file(tmp_path):
+    _lj_data(str(tmp_path / "data.rods"))
+    _, settings, pair = SCENES["line_lj"]
+    head = HEAD.format(boundary="p p p") + pair + settings
+    run_dem2d(head + "run 10\nwrite_restart r.h5\n", str(tmp_path))
+    before = (tmp_path / "r.h5").read_bytes()
+    (tmp_path / "in.slow").write_text(head + "run 20\nwrite_restart r.h5\n")
+    env = dict(os.environ, PYTHONPATH=ROOT, DEM2D_RESTART_CHUNK="50",
+               DEM2D_RESTART_SLEEP="0.5")
+    proc = subprocess.Popen(dem2d_cmd(2) + ["in.slow", "-log", "none"], cwd=tmp_path,
+                            env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 120
+        while not list(tmp_path.glob(".r.h5.tmp*")):
+            assert time.time() < deadline and proc.poll() is None
+            time.sleep(0.05)
+        time.sleep(1.0)                    # a few chunks into the new file
+        assert proc.poll() is None
+        os.killpg(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait()
+    assert (tmp_path / "r.h5").read_bytes() == before
+    run = run_dem2d("read_restart r.h5\n" + settings + "run 0\n", str(tmp_path))
+    assert "Current step  : 10" in run.stdout
