@@ -31,6 +31,26 @@ thermo 1
 run 1
 """
 
+# granular styles (history, walls, thermostats) on the same three rods
+WARMUP_GRAN = """
+units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data {data}
+pair_style line/gran/hooke/history 1000 NULL 1.0 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+fix 1 all nve/line
+fix 2 all wall/gran hooke/history 1000 NULL 1.0 NULL 0.5 1 yplane 0.6 NULL
+fix 3 all gravity 1.0 vector 0 -1 0
+fix 4 all viscous 0.1 angular 0.1
+fix 5 all langevin 1.0 1.0 1.0 5 angmom 1.0 zero yes
+timestep 0.001
+thermo_style custom step pe press
+thermo 1
+run 2
+"""
+
 WARMUP_DATA = """dem2d warm-up scene
 
 3 atoms
@@ -59,7 +79,9 @@ def dispatchers():
     for info in pkgutil.iter_modules(kernels.__path__):
         module = importlib.import_module(f"{kernels.__name__}.{info.name}")
         for obj in vars(module).values():
-            if isinstance(obj, CPUDispatcher):
+            # inline functions are compiled into their callers, never cached
+            if isinstance(obj, CPUDispatcher) and \
+                    obj.targetoptions.get("inline") != "always":
                 yield obj
 
 
@@ -85,8 +107,12 @@ def compile_kernels(sim):
             data = os.path.join(tmp, "data.warmup")
             with open(data, "w") as fh:
                 fh.write(WARMUP_DATA)
-            inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
-            for line in WARMUP.format(data=data).strip().splitlines():
-                inner.input.one(line)
-            inner.close()
+            for script in (WARMUP, WARMUP_GRAN):
+                inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+                for line in script.format(data=data).strip().splitlines():
+                    inner.input.one(line)
+                for fix in inner.atom.extra:      # per-rod state packing kernels
+                    if hasattr(fix, "pack_restart"):
+                        fix.pack_restart()
+                inner.close()
     sim.world.Barrier()

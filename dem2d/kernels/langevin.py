@@ -37,15 +37,6 @@ def uniform(seed, tag, step, comp):
 
 
 @njit(cache=True, error_model="numpy")
-def uniforms(seed, tags, step, comp):
-    """Vector form of ``uniform`` (for tests)."""
-    out = np.empty(len(tags))
-    for k in range(len(tags)):
-        out[k] = uniform(seed, tags[k], step, comp)
-    return out
-
-
-@njit(cache=True, error_model="numpy")
 def apply(v, omega, f, torque, rmass, line, blen, tag, atype, mask, groupbit,
           nlocal, ratio, tsqrt, t_period, dt, boltz, mvv2e, ftm2v, seed, step,
           angmom, ascale, fran):
