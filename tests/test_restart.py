@@ -24,25 +24,47 @@ FIELDS = "id x y vx vy theta omegaz"
 N = 150          # steps before and after the restart
 
 
-def _lj_data(path):
-    rods = jittered_rods(20, 30, 5.0, 0.4, seed=3)
-    write_scene(path, rods, temperature=2.0, seed=8)
-
-
-SCENES = {
-    # name: (data writer, lines after read_data/read_restart that the restart
-    #        does not restore, pair lines restored by read_restart)
-    "line_lj": (_lj_data,
-                """neighbor 0.5 bin
+LJ_SETTINGS = """neighbor 0.5 bin
 neigh_modify delay 0 every 1 check yes
 fix 1 all nve/line
 fix 2 all enforce2d
 thermo 50
-""",
-                """pair_style line/lj 7.5
+"""
+LJ_PAIR = """pair_style line/lj 7.5
 pair_coeff * * 1.0 1.0 1.0 1.0 2.5
-"""),
-}
+"""
+
+
+def lj_scene(work):
+    rods = jittered_rods(20, 30, 5.0, 0.4, seed=3)
+    write_scene(str(work / "data.rods"), rods, temperature=2.0, seed=8)
+    return "p p p", LJ_SETTINGS, LJ_PAIR
+
+
+def granular_scene(work):
+    """Frictional rods (contact history) falling onto a frictional wall."""
+    rods = jittered_rods(20, 20, 5.0, 0.4, seed=5)
+    write_scene(str(work / "data.rods"), rods, temperature=2.0, seed=9)
+    top = rods["box"][3]
+    settings = f"""neighbor 0.5 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/line
+fix 2 all enforce2d
+fix g all gravity 20.0 vector 0 -1 0
+fix w all wall/gran hooke/history 2000 NULL 50 NULL 0.5 1 yplane 0.0 {top!r}
+thermo_style custom step temp pe f_CONTACT_HISTORY
+thermo 50
+"""
+    pair = """pair_style line/gran/hooke/history 2000 NULL 50 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+"""
+    return "p f p", settings, pair
+
+
+# name: writes data.rods in the folder and returns (boundary, settings, pair):
+# settings are the lines a script gives again after read_restart, pair the
+# lines read_restart restores
+SCENES = {"line_lj": lj_scene, "granular_walls": granular_scene}
 
 HEAD = """units lj
 dimension 2
@@ -52,50 +74,50 @@ read_data data.rods
 """
 
 
-def scripts(scene, steps=N):
-    _, settings, pair = SCENES[scene]
-    head = HEAD.format(boundary="p p p") + pair + settings + "timestep 0.002\n"
+def scripts(scene, writer, reader, steps=N):
+    """The uninterrupted run, the run that writes the restart, the one that reads it."""
+    boundary, settings, pair = scene
+    head = HEAD.format(boundary=boundary) + pair + settings + "timestep 0.002\n"
     dump = (f"dump d all custom {2 * steps} {{name}} {FIELDS}\n"
             "dump_modify d sort id format float %.17g\n")
-    full = head + dump.format(name="full.dump") + f"run {2 * steps}\n"
-    first = head + f"run {steps}\nwrite_restart r.h5\n"
-    second = ("read_restart r.h5\n" + settings + dump.format(name="second.dump")
-              + f"run {steps}\n")
+    full = head + dump.format(name=f"full{writer}.dump") + f"run {2 * steps}\n"
+    first = head + f"run {steps}\nwrite_restart r{writer}.h5\n"
+    second = (f"read_restart r{writer}.h5\n" + settings
+              + dump.format(name=f"second{writer}_{reader}.dump") + f"run {steps}\n")
     return full, first, second
 
 
 @pytest.fixture(scope="module", params=sorted(SCENES))
 def scene(request, tmp_path_factory):
-    work = tmp_path_factory.mktemp(request.param.replace("/", "_"))
-    SCENES[request.param][0](str(work / "data.rods"))
-    return request.param, work
+    work = tmp_path_factory.mktemp(request.param)
+    return SCENES[request.param](work), work, set()
 
 
-def final(path, step=2 * N):
-    return read_dump(str(path))[step]["data"]
+def continuation(scene, writer, reader):
+    """Final frames of the uninterrupted run and of the restarted one."""
+    spec, work, done = scene
+    full, first, second = scripts(spec, writer, reader)
+    if writer not in done:
+        run_dem2d(full, str(work), nprocs=writer)
+        run_dem2d(first, str(work), nprocs=writer)
+        done.add(writer)
+    proc = run_dem2d(second, str(work), nprocs=reader)
+    assert "Reading restart file" in proc.stdout
+    a = read_dump(str(work / f"full{writer}.dump"))[2 * N]["data"]
+    b = read_dump(str(work / f"second{writer}_{reader}.dump"))[2 * N]["data"]
+    assert a.shape == b.shape and len(a) > 0
+    return a, b
 
 
 @pytest.mark.parametrize("nprocs", [1, 2])
 def test_exact_continuation(scene, nprocs):
-    name, work = scene
-    full, first, second = scripts(name)
-    run_dem2d(full, str(work), nprocs=nprocs)
-    run_dem2d(first, str(work), nprocs=nprocs)
-    proc = run_dem2d(second, str(work), nprocs=nprocs)
-    assert "Reading restart file" in proc.stdout
-    a, b = final(work / "full.dump"), final(work / "second.dump")
-    assert a.shape == b.shape and len(a) > 0
+    a, b = continuation(scene, nprocs, nprocs)
     assert np.array_equal(a, b), f"max diff {np.abs(a - b).max()}"
 
 
 @pytest.mark.parametrize("reader", [1, 3])
 def test_continuation_on_other_rank_counts(scene, reader):
-    name, work = scene
-    full, first, second = scripts(name)
-    run_dem2d(full, str(work), nprocs=2)
-    run_dem2d(first, str(work), nprocs=2)
-    run_dem2d(second, str(work), nprocs=reader)
-    a, b = final(work / "full.dump"), final(work / "second.dump")
+    a, b = continuation(scene, 2, reader)
     np.testing.assert_array_equal(a[:, 0], b[:, 0])
     assert np.abs(a[:, 1:3] - b[:, 1:3]).max() <= 1e-9
     for k in range(3, a.shape[1]):
@@ -103,8 +125,7 @@ def test_continuation_on_other_rank_counts(scene, reader):
 
 
 def test_periodic_restart_files(tmp_path):
-    _lj_data(str(tmp_path / "data.rods"))
-    _, settings, pair = SCENES["line_lj"]
+    _, settings, pair = lj_scene(tmp_path)
     head = HEAD.format(boundary="p p p") + pair + settings
     text = head + "restart 20 a.h5 b.h5\nrestart 30 s.*.h5\n" \
         "run 45\nrestart 0\nrun 20\n"
@@ -131,8 +152,7 @@ def _errors(proc):
 
 def test_damaged_and_foreign_files(tmp_path):
     import h5py
-    _lj_data(str(tmp_path / "data.rods"))
-    _, settings, pair = SCENES["line_lj"]
+    _, settings, pair = lj_scene(tmp_path)
     run_dem2d(HEAD.format(boundary="p p p") + pair + "write_restart good.h5\n",
               str(tmp_path))
     data = (tmp_path / "good.h5").read_bytes()
@@ -159,8 +179,7 @@ def test_damaged_and_foreign_files(tmp_path):
 
 
 def test_killed_writer_leaves_previous_file(tmp_path):
-    _lj_data(str(tmp_path / "data.rods"))
-    _, settings, pair = SCENES["line_lj"]
+    _, settings, pair = lj_scene(tmp_path)
     head = HEAD.format(boundary="p p p") + pair + settings
     run_dem2d(head + "run 10\nwrite_restart r.h5\n", str(tmp_path))
     before = (tmp_path / "r.h5").read_bytes()
