@@ -14,6 +14,7 @@ class Force:
         self.pair_args = []
         self.pair_coeffs = []
         self.newton_pair = True
+        self.newton_bond = True
 
     def set_pair_style(self, args):
         if not args:
@@ -32,9 +33,14 @@ class Force:
         self.pair_coeffs.append(list(args))
 
     def set_newton(self, args):
+        """``newton pair [bond]``: one value sets both, as in LAMMPS."""
         if len(args) not in (1, 2) or any(a not in ("on", "off") for a in args):
             raise DemError("Illegal newton command: expected on or off")
-        self.newton_pair = args[-1] == "on"
+        bond = args[-1] == "on"
+        if self.sim.domain.box_exist and bond != self.newton_bond:
+            raise DemError("Newton bond change after simulation box is defined")
+        self.newton_pair = args[0] == "on"
+        self.newton_bond = bond
 
 
 class Pair:

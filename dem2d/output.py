@@ -20,6 +20,10 @@ class Thermo:
         self.sim = sim
         self.every = 0
         self.keywords = list(STYLES["one"])
+        self.reset_modify()
+
+    def reset_modify(self):
+        """thermo_modify defaults; a new thermo_style resets them, as in LAMMPS."""
         self.normuser = None
         self.flush = False
         self.lost = "error"
@@ -44,6 +48,7 @@ class Thermo:
             self.keywords = list(args[1:])
         else:
             raise DemError(f"Illegal thermo_style {args[0]}")
+        self.reset_modify()
 
     def modify(self, args):
         i = 0
