@@ -44,7 +44,7 @@ VARIANTS = {
         "variable dx atom c_ends[3]-c_ends[1]\n"
         "variable dy atom c_ends[4]-c_ends[2]\n"
         "compute r all reduce max v_dx v_dy\n"
-        "compute s all reduce sumabs fx fy\n"
+        "compute s all reduce sumsq fx fy\n"
         "compute av all reduce ave vx\n"
         "compute rot all erotate/asphere\n"
         "compute k all ke\n"
