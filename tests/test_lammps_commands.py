@@ -45,7 +45,7 @@ VARIANTS = {
         "variable dy atom c_ends[4]-c_ends[2]\n"
         "compute r all reduce max v_dx v_dy\n"
         "compute s all reduce sumsq fx fy\n"
-        "compute av all reduce ave tqz\n"
+        "compute av all reduce ave v_dy\n"
         "compute rot all erotate/asphere\n"
         "compute k all ke\n"
         "variable e equal ke+c_rot\n"
