@@ -10,6 +10,7 @@ from .errors import DemError
 from .read_data import read_data
 from .region import region_command
 from .restart import read_restart, restart_command, write_restart_command
+from .write_data import write_data
 from .registry import register
 from .update import run_command
 from .velocity import velocity_command
@@ -129,6 +130,7 @@ TABLE = {
     "write_restart": write_restart_command,
     "restart": restart_command,
     "read_restart": read_restart,
+    "write_data": write_data,
 }
 
 for _name, _fn in TABLE.items():
