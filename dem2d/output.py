@@ -205,6 +205,8 @@ class Output:
         self.thermo = Thermo(sim)
         self.dumps = {}
         self.restart = None        # `restart N FILE...` schedule (dem2d/restart.py)
+        from .progress import Progress
+        self.progress = Progress(sim)
         self.defaults_made = False
 
     def ensure_default_computes(self):
@@ -238,6 +240,7 @@ class Output:
 
     def setup(self):
         step = self.sim.update.ntimestep
+        self.progress.start(step, self.sim.update.laststep)
         for dump in self.dumps.values():
             dump.setup()
             if dump.due(step):
@@ -257,6 +260,7 @@ class Output:
         if self.restart is not None and self.restart.due(step):
             self.restart.write(self.sim)
             wrote = True
+        self.progress.tick(step)
         return wrote
 
     def needs_energy(self, step):

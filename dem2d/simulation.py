@@ -33,6 +33,7 @@ class Simulation:
         self.me = self.world.Get_rank()
         self.nprocs = self.world.Get_size()
         self.screen = screen if self.me == 0 else None
+        self.progress_shown = False   # a live progress line is on the screen
         self.logfile = None
         if self.me == 0 and logname not in (None, "none"):
             self.open_log(logname)
@@ -78,6 +79,9 @@ class Simulation:
         if self.me != 0:
             return
         if screen and self.screen is not None:
+            if self.progress_shown:
+                from .progress import clear
+                clear(self)
             self.screen.write(text + "\n")
         if log and self.logfile is not None:
             self.logfile.write(text + "\n")
