@@ -1,9 +1,11 @@
 """``read_data FILE`` for atom style line (LAMMPS data file format).
 
 Rank 0 parses the whole file (so every error is found once, with its line
-number), the arrays are broadcast, and each rank keeps the rods whose centre
-lies in its subdomain.
+number) and sends each rank the rods whose centre lies in its subdomain.
 """
+
+import re
+import warnings
 
 import numpy as np
 
@@ -24,92 +26,85 @@ def DataFileError(path, lineno, message):
     return err
 
 
+SECTION_RE = re.compile(r"^[ \t]*(Atoms|Lines|Velocities|Masses|Pair Coeffs)\b[^\n]*$",
+                        re.M)
+
+
 def parse(path):
-    """Read a data file into a dict of arrays (rank 0 only)."""
+    """Read a data file into a dict of arrays (rank 0 only).
+
+    Section bodies are parsed in one NumPy call each (10^6 rods in seconds);
+    only when that fails are the lines walked one by one to name the bad line.
+    """
     try:
         with open(path) as fh:
-            lines = fh.read().splitlines()
+            text = fh.read()
     except OSError as exc:
         raise DemError(f"Cannot open file {path}: {exc.strerror}")
+    except UnicodeDecodeError:
+        raise DemError(f"Data file {path} is not a text file")
+    headers = list(SECTION_RE.finditer(text))
+    head_end = headers[0].start() if headers else len(text)
+    data = _parse_header(path, text[:head_end])
+    counts = {"Atoms": data["head"]["natoms"], "Lines": data["head"]["nlines"],
+              "Velocities": data["head"]["natoms"], "Masses": data["head"]["ntypes"],
+              "Pair Coeffs": data["head"]["ntypes"]}
+    for k, match in enumerate(headers):
+        name = match.group(1)
+        line0 = text.count("\n", 0, match.start()) + 1
+        if name in data:
+            raise DataFileError(path, line0, f"Data file has two {name} sections")
+        hint = match.group(0).split("#", 1)[1].strip() if "#" in match.group(0) else ""
+        if name == "Atoms" and hint and hint != "line":
+            raise DataFileError(path, line0, f"Atoms section is for atom style "
+                                f"{hint}, not line")
+        end = headers[k + 1].start() if k + 1 < len(headers) else len(text)
+        body = text[match.end():end]
+        data[name] = _section(path, name, body, line0, counts[name])
+    if data["head"]["natoms"] and "Atoms" not in data:
+        raise DataFileError(path, text.count("\n") + 1, "Data file has no Atoms section")
+    if data["head"]["nlines"] and "Lines" not in data:
+        raise DataFileError(path, text.count("\n") + 1, "Data file has no Lines section")
+    return data
+
+
+def _parse_header(path, text):
     head = {"natoms": 0, "nlines": 0, "ntypes": 0}
     head_line = {}
     box = {}
-    i = 1   # first line is a title
-    while i < len(lines):
-        text = lines[i].split("#", 1)[0].strip()
-        if not text:
-            i += 1
+    lines = text.splitlines()
+    for i, raw in enumerate(lines[1:], start=2):    # first line is a title
+        line = raw.split("#", 1)[0].strip()
+        if not line:
             continue
-        if text.split()[0] in SECTIONS or text in SECTIONS:
-            break
-        words = text.split()
+        words = line.split()
         try:
-            if text.endswith("xlo xhi") or text.endswith("ylo yhi") or \
-                    text.endswith("zlo zhi"):
+            if line.endswith(("xlo xhi", "ylo yhi", "zlo zhi")):
                 box[words[2][0]] = (float(words[0]), float(words[1]))
-            elif text.endswith("xy xz yz"):
+            elif line.endswith("xy xz yz"):
                 if any(float(w) != 0.0 for w in words[:3]):
-                    raise DataFileError(path, i + 1, "Triclinic boxes are not "
-                                        "supported yet")
+                    raise DataFileError(path, i, "Triclinic boxes are not supported yet")
             else:
                 key = " ".join(words[1:])
                 if key in HEADER_COUNTS:
                     head[HEADER_COUNTS[key]] = int(words[0])
-                    head_line[HEADER_COUNTS[key]] = i + 1
+                    head_line[HEADER_COUNTS[key]] = i
                 elif key not in IGNORED_HEADER:
-                    raise DataFileError(path, i + 1,
-                                        f"Unknown identifier in data file: {text}")
+                    if _numeric(words[0]) and len(words) > 1 and key not in SECTIONS:
+                        raise DataFileError(path, i,
+                                            f"Unknown identifier in data file: {line}")
+                    raise DataFileError(path, i, f"Unknown section in data file: {line}")
         except ValueError:
-            raise DataFileError(path, i + 1, f"Invalid header line in data file: {text}")
-        i += 1
+            raise DataFileError(path, i, f"Invalid header line in data file: {line}")
+    end = len(lines)
     for d in "xy":
         if d not in box:
-            raise DataFileError(path, i, f"Data file is missing {d}lo {d}hi")
+            raise DataFileError(path, end, f"Data file is missing {d}lo {d}hi")
     if head["ntypes"] < 1:
-        raise DataFileError(path, i, "Data file must define at least 1 atom type")
+        raise DataFileError(path, end, "Data file must define at least 1 atom type")
     if any(v < 0 for v in head.values()):
-        raise DataFileError(path, i, "Negative count in data file header")
-    data = dict(head=head, box=box, head_line=head_line)
-    counts = {"Atoms": head["natoms"], "Lines": head["nlines"],
-              "Velocities": head["natoms"], "Masses": head["ntypes"],
-              "Pair Coeffs": head["ntypes"]}
-    prev = None
-    while i < len(lines):
-        text = lines[i].split("#", 1)[0].strip()
-        if not text:
-            i += 1
-            continue
-        name = text
-        if name not in SECTIONS and prev is not None and _numeric(text.split()[0]):
-            raise DataFileError(path, i + 1, f"{prev} section is longer than the "
-                                f"header declares ({counts[prev]})")
-        if name not in SECTIONS:
-            raise DataFileError(path, i + 1, f"Unknown section in data file: {name}")
-        if name in data:
-            raise DataFileError(path, i + 1, f"Data file has two {name} sections")
-        hint = lines[i].split("#", 1)[1].strip() if "#" in lines[i] else ""
-        if name == "Atoms" and hint and hint != "line":
-            raise DataFileError(path, i + 1, f"Atoms section is for atom style "
-                                f"{hint}, not line")
-        i += 1
-        rows, first = [], None
-        while i < len(lines) and len(rows) < counts[name]:
-            t = lines[i].split("#", 1)[0].strip()
-            if t:
-                if first is None:
-                    first = i + 1
-                rows.append((i + 1, t.split()))
-            i += 1
-        if len(rows) < counts[name]:
-            raise DataFileError(path, i, f"Unexpected end of data file: {name} "
-                                f"section has {len(rows)} of {counts[name]} lines")
-        data[name] = _table(path, name, rows)
-        prev = name
-    if head["natoms"] and "Atoms" not in data:
-        raise DataFileError(path, len(lines), "Data file has no Atoms section")
-    if head["nlines"] and "Lines" not in data:
-        raise DataFileError(path, len(lines), "Data file has no Lines section")
-    return data
+        raise DataFileError(path, end, "Negative count in data file header")
+    return dict(head=head, box=box, head_line=head_line)
 
 
 def _numeric(word):
@@ -124,30 +119,84 @@ WIDTH = {"Atoms": (8, 11), "Lines": (5, 5), "Velocities": (7, 7),
          "Masses": (2, 2), "Pair Coeffs": (1, 99)}
 
 
-def _table(path, name, rows):
+def _section(path, name, body, line0, count):
+    """Rows of one section: values (count, ncols) and their line numbers."""
     lo, hi = WIDTH[name]
-    out = []
-    for lineno, words in rows:
-        if not lo <= len(words) <= hi:
-            raise DataFileError(path, lineno, f"Incorrect format in {name} section "
-                                f"of data file: expected {lo} values, got {len(words)}")
+    stripped = body.lstrip("\n \t\r")
+    first_line = line0 + body[: len(body) - len(stripped)].count("\n")
+    lines = stripped.split("\n", count)
+    rows_text = lines[:count]
+    rest = lines[count] if len(lines) > count else ""
+    ncols = len(rows_text[0].split()) if rows_text and rows_text[0].strip() else lo
+    simple = ("#" not in body[: len(body) - len(rest)] and len(rows_text) == count
+              and all(r.strip() for r in rows_text) and lo <= ncols <= hi)
+    if simple:
+        chunk = "\n".join(rows_text)
         try:
-            vals = [float(w) for w in words[:lo]]
-            if len(words) > lo:
-                vals += [float(w) for w in words[lo:]]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                flat = np.fromstring(chunk, sep=" ")
         except ValueError:
-            raise DataFileError(path, lineno, f"Invalid number in {name} section "
-                                "of data file")
+            flat = np.zeros(0)
+        if flat.size == count * ncols and np.isfinite(flat).all():
+            values = flat.reshape(count, ncols)
+            numbers = np.arange(first_line, first_line + count, dtype=np.int64)
+            if rest.strip():
+                _too_long(path, name, rest, first_line + count, count)
+            return _finish(path, name, values, numbers)
+    # slow path: walk the lines to find and name the bad one
+    rows, numbers = [], []
+    all_lines = body.split("\n")
+    k = 0
+    for k, raw in enumerate(all_lines[1:], start=line0 + 1):
+        t = raw.split("#", 1)[0].strip()
+        if not t:
+            continue
+        if len(rows) == count:
+            if _numeric(t.split()[0]):
+                raise DataFileError(path, k, f"{name} section is longer than the "
+                                    f"header declares ({count})")
+            break
+        words = t.split()
+        if not lo <= len(words) <= hi:
+            raise DataFileError(path, k, f"Incorrect format in {name} section of data "
+                                f"file: expected {lo} values, got {len(words)}")
+        try:
+            vals = [float(w) for w in words]
+        except ValueError:
+            raise DataFileError(path, k, f"Invalid number in {name} section of data file")
         if not np.all(np.isfinite(vals)):
-            raise DataFileError(path, lineno, f"Non-finite value in {name} section "
-                                "of data file")
-        if name == "Atoms":
-            vals = vals[:8] + ([0.0, 0.0, 0.0] if len(vals) == 8 else vals[8:11])
-            if len(vals) != 11:
-                raise DataFileError(path, lineno, "Atoms line needs 0 or 3 image flags")
-        out.append(vals)
-    table = np.array(out, float).reshape(len(out), -1) if out else np.zeros((0, hi))
-    return dict(values=table, lines=np.array([r[0] for r in rows], np.int64))
+            raise DataFileError(path, k, f"Non-finite value in {name} section of data file")
+        if len(rows) and len(vals) != len(rows[0]):
+            raise DataFileError(path, k, f"Inconsistent number of values in {name} "
+                                "section of data file")
+        rows.append(vals)
+        numbers.append(k)
+    if len(rows) < count:
+        raise DataFileError(path, k, f"Unexpected end of data file: {name} section "
+                            f"has {len(rows)} of {count} lines")
+    values = np.array(rows, float).reshape(count, -1) if rows else np.zeros((0, lo))
+    return _finish(path, name, values, np.array(numbers, np.int64))
+
+
+def _too_long(path, name, rest, lineno, count):
+    for k, raw in enumerate(rest.split("\n"), start=lineno):
+        t = raw.split("#", 1)[0].strip()
+        if t:
+            if _numeric(t.split()[0]):
+                raise DataFileError(path, k, f"{name} section is longer than the "
+                                    f"header declares ({count})")
+            raise DataFileError(path, k, f"Unknown section in data file: {t}")
+
+
+def _finish(path, name, values, numbers):
+    if name == "Atoms":
+        if values.shape[1] == 8:
+            values = np.hstack([values, np.zeros((len(values), 3))])
+        elif values.shape[1] != 11:
+            raise DataFileError(path, int(numbers[0]), "Atoms line needs 0 or 3 image "
+                                "flags")
+    return dict(values=values, lines=numbers)
 
 
 def _check_ids(path, ids, lines, what):
@@ -158,7 +207,11 @@ def _check_ids(path, ids, lines, what):
 
 
 def read_data(sim, args):
-    """The read_data command (no keywords beyond the file name yet)."""
+    """The read_data command (no keywords beyond the file name yet).
+
+    Rank 0 parses and checks everything, then sends each rank only the rods
+    whose centre lies in its subdomain.
+    """
     from . import create_box
     if len(args) != 1:
         raise DemError("read_data keywords (add, offset, shift, extra/...) are not "
@@ -168,30 +221,63 @@ def read_data(sim, args):
     if sim.atom.avec is None:
         sim.atom.set_style("line")
     path = args[0]
-    data = None
-    err = None
+    world = sim.world
+    data, err = None, None
     if sim.me == 0:
         sim.message("Reading data file ...")
         try:
             data = build_arrays(path, parse(path))
         except DemError as exc:
-            err = exc
-    err = sim.world.bcast((err.message, err.where) if err is not None else None)
+            err = (exc.message, exc.where)
+    _raise_shared(world.bcast(err))
+    head = world.bcast({k: data[k] for k in ("box", "ntypes", "nlines", "nvel")}
+                       if sim.me == 0 else None)
+    box = head["box"]
+    zlo, zhi = box.get("z", (-0.5, 0.5))
+    create_box.setup_box(sim, head["ntypes"], (box["x"][0], box["y"][0]),
+                         (box["x"][1], box["y"][1]), zlo, zhi)
+    sim.message(f"  orthogonal box = ({box['x'][0]:g} {box['y'][0]:g} {zlo:g}) to "
+                f"({box['x'][1]:g} {box['y'][1]:g} {zhi:g})")
+    comm = sim.comm
+    bounds = world.gather((comm.sublo, comm.subhi))
+    parts, err = None, None
+    if sim.me == 0:
+        try:
+            parts = _split_by_rank(sim, path, data, bounds)
+        except DemError as exc:
+            err = (exc.message, exc.where)
+        data = None
+    _raise_shared(world.bcast(err))
+    mine = world.scatter(parts)
+    atom, avec = sim.atom, sim.atom.avec
+    first = atom.nlocal
+    n = len(mine["tag"])
+    avec.data_atom(mine["tag"], mine["atomvals"], mine["x"])
+    atom.image[first:first + n] = mine["image"]
+    isline = mine["atomvals"][:, 2] == 1
+    avec.data_atom_bonus(first + np.flatnonzero(isline), mine["ends"][isline])
+    if mine["vel"] is not None:
+        avec.data_vel(np.arange(first, first + n), mine["vel"])
+    atom.count_global()
+    sim.message(f"  {atom.natoms} atoms")
+    sim.message(f"  {int(head['nlines'])} lines")
+    if head["nvel"]:
+        sim.message(f"  {atom.natoms} velocities")
+
+
+def _raise_shared(err):
     if err is not None:
         exc = DemError(err[0])
         exc.where = err[1]
         raise exc
-    data = sim.world.bcast(data)
-    box = data["box"]
-    zlo, zhi = box.get("z", (-0.5, 0.5))
-    create_box.setup_box(sim, data["ntypes"], (box["x"][0], box["y"][0]),
-                         (box["x"][1], box["y"][1]), zlo, zhi)
+
+
+def _split_by_rank(sim, path, data, bounds):
+    """Wrap periodic centres, reject centres outside a fixed box, and cut the
+    arrays into one piece per rank (by subdomain)."""
     dom = sim.domain
-    sim.message(f"  orthogonal box = ({box['x'][0]:g} {box['y'][0]:g} {zlo:g}) to "
-                f"({box['x'][1]:g} {box['y'][1]:g} {zhi:g})")
     x = data["x"]
-    image = data["image"].copy()
-    # wrap periodic dimensions; reject rods outside a fixed boundary
+    image = data["image"]
     for d in range(2):
         lo, hi, p = dom.boxlo[d], dom.boxhi[d], dom.prd[d]
         if dom.periodicity[d]:
@@ -206,25 +292,17 @@ def read_data(sim, args):
                 raise DataFileError(path, int(data["atom_line"][k]),
                                     f"Atom {int(data['tag'][k])} centre is outside "
                                     "the non-periodic box")
-    comm = sim.comm
-    mine = np.ones(len(x), bool)
-    for d in range(2):
-        mine &= (x[:, d] >= comm.sublo[d]) & (x[:, d] < comm.subhi[d])
-    idx = np.flatnonzero(mine)
-    atom, avec = sim.atom, sim.atom.avec
-    first = atom.nlocal
-    avec.data_atom(data["tag"][idx], data["atomvals"][idx], x[idx])
-    atom.image[first:first + len(idx)] = image[idx]
-    isline = data["atomvals"][idx, 2] == 1
-    local = first + np.flatnonzero(isline)
-    avec.data_atom_bonus(local, data["ends"][idx[isline]])
-    if data["vel"] is not None:
-        avec.data_vel(np.arange(first, first + len(idx)), data["vel"][idx])
-    atom.count_global()
-    sim.message(f"  {atom.natoms} atoms")
-    sim.message(f"  {int(data['nlines'])} lines")
-    if data["vel"] is not None:
-        sim.message(f"  {atom.natoms} velocities")
+    owner = np.full(len(x), -1, np.int64)
+    for rank, (lo, hi) in enumerate(bounds):
+        inside = np.all((x >= lo) & (x < hi), axis=1)
+        owner[inside] = rank
+    parts = []
+    for rank in range(len(bounds)):
+        idx = np.flatnonzero(owner == rank)
+        parts.append(dict(tag=data["tag"][idx], atomvals=data["atomvals"][idx],
+                          x=x[idx], image=image[idx], ends=data["ends"][idx],
+                          vel=None if data["vel"] is None else data["vel"][idx]))
+    return parts
 
 
 def build_arrays(path, data):
@@ -312,5 +390,6 @@ def build_arrays(path, data):
     x = a[:, 5:7].copy()
     x[isline] = 0.5 * (ends[isline, 0:2] + ends[isline, 2:4])
     return dict(ntypes=head["ntypes"], nlines=head["nlines"], box=data["box"],
+                nvel=vel is not None,
                 tag=tags, atomvals=a[:, 1:5].copy(), x=x, ends=ends, vel=vel,
                 image=a[:, 8:10].astype(np.int32), atom_line=alines)
