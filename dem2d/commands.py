@@ -11,6 +11,7 @@ from .read_data import read_data
 from .region import region_command
 from .restart import read_restart, restart_command, write_restart_command
 from .write_data import write_data
+from .create_lines import create_lines
 from .registry import register
 from .update import run_command
 from .velocity import velocity_command
@@ -131,6 +132,7 @@ TABLE = {
     "restart": restart_command,
     "read_restart": read_restart,
     "write_data": write_data,
+    "create_lines": create_lines,
 }
 
 for _name, _fn in TABLE.items():

@@ -1,0 +1,240 @@
+"""``create_lines`` (dem2d extension: LAMMPS cannot create line particles).
+
+    create_lines N type T length L [dist uniform LMIN LMAX] thickness D
+                 density RHO [region ID] seed S [overlap yes|no]
+                 [arrange random|lattice]
+
+Places N rods of type T, length L (or uniform in [LMIN, LMAX]), line density
+RHO (mass = RHO x length) at rest inside region ID (default: the whole box):
+
+* ``arrange random`` (default): random sequential addition — centres uniform
+  in the region, angles uniform in [-pi, pi); a rod is kept only if its
+  segment is at least D from every rod already there (rods read or created
+  before count, as if of thickness D) and, where the region does not span a
+  periodic box dimension, if the whole rod (with D/2 around it) lies inside the
+  region.  ``overlap yes`` skips the distance test (rods may cross).
+* ``arrange lattice``: rods along x on a grid of cells (Lmax + D) wide, the
+  rows spread evenly over the region's height (at least D apart).
+
+The placement is computed identically on every rank from a Philox stream keyed
+by S (candidates in fixed-size batches, tested in order on a cell grid by a
+Numba kernel), so the rods, their order and their IDs do not depend on the
+number of ranks; each rank keeps the rods whose centre is in its subdomain.
+IDs continue after the largest existing one; each rod is its own molecule
+(molecule ID = atom ID).
+"""
+
+import math
+
+import numpy as np
+from mpi4py import MPI
+
+from .errors import DemError
+from .kernels import create_lines as kernel
+from .restart import _wrap
+
+
+def _number(word, what, kind=float):
+    try:
+        return kind(word)
+    except ValueError:
+        raise DemError(f"Illegal create_lines {what}: '{word}'")
+
+
+def parse(args):
+    if len(args) < 1:
+        raise DemError("Illegal create_lines command: expected N type T length L "
+                       "thickness D density RHO seed S")
+    opts = dict(n=_number(args[0], "N", int), type=None, lmin=None, lmax=None,
+                thickness=None, density=None, region=None, seed=None, overlap=False,
+                arrange="random")
+    i = 1
+    need = {"type": 1, "length": 1, "dist": 3, "thickness": 1, "density": 1,
+            "region": 1, "seed": 1, "overlap": 1, "arrange": 1}
+    while i < len(args):
+        key = args[i]
+        if key not in need:
+            raise DemError(f"Illegal create_lines keyword {key}")
+        vals = args[i + 1:i + 1 + need[key]]
+        if len(vals) < need[key]:
+            raise DemError(f"Illegal create_lines {key}: missing value")
+        if key == "type":
+            opts["type"] = _number(vals[0], "type", int)
+        elif key == "length":
+            opts["lmin"] = opts["lmax"] = _number(vals[0], "length")
+        elif key == "dist":
+            if vals[0] != "uniform":
+                raise DemError("Illegal create_lines dist: only 'uniform LMIN LMAX'")
+            opts["lmin"] = _number(vals[1], "dist LMIN")
+            opts["lmax"] = _number(vals[2], "dist LMAX")
+        elif key in ("thickness", "density"):
+            opts[key] = _number(vals[0], key)
+        elif key == "region":
+            opts["region"] = vals[0]
+        elif key == "seed":
+            opts["seed"] = _number(vals[0], "seed", int)
+        elif key == "overlap":
+            if vals[0] not in ("yes", "no"):
+                raise DemError("Illegal create_lines overlap: yes or no")
+            opts["overlap"] = vals[0] == "yes"
+        elif key == "arrange":
+            if vals[0] not in ("random", "lattice"):
+                raise DemError("Illegal create_lines arrange: random or lattice")
+            opts["arrange"] = vals[0]
+        i += 1 + need[key]
+    for key, word in (("type", "type T"), ("lmin", "length L"),
+                      ("thickness", "thickness D"), ("density", "density RHO"),
+                      ("seed", "seed S")):
+        if opts[key] is None:
+            raise DemError(f"Illegal create_lines command: missing {word}")
+    if opts["n"] < 0 or opts["seed"] <= 0:
+        raise DemError("Illegal create_lines command: N >= 0 and seed > 0 needed")
+    if not (0 < opts["lmin"] <= opts["lmax"]):
+        raise DemError("Illegal create_lines length: need 0 < LMIN <= LMAX")
+    if opts["thickness"] < 0 or not opts["density"] > 0:
+        raise DemError("Illegal create_lines command: thickness >= 0, density > 0")
+    return opts
+
+
+def create_lines(sim, args):
+    sim.require_box("Create_lines")
+    opts = parse(args)
+    atom, dom = sim.atom, sim.domain
+    if not 1 <= opts["type"] <= atom.ntypes:
+        raise DemError(f"Invalid atom type {opts['type']} in create_lines command "
+                       f"(atom types = {atom.ntypes})")
+    lo, hi = dom.boxlo.copy(), dom.boxhi.copy()
+    if opts["region"] is not None:
+        region = dom.regions.get(opts["region"])
+        if region is None:
+            raise DemError(f"Create_lines region {opts['region']} does not exist")
+        if region.style != "block" or not region.interior:
+            raise DemError("Create_lines region must be a block with side in")
+        lo, hi = np.maximum(lo, region.lo), np.minimum(hi, region.hi)
+        if np.any(lo >= hi):
+            raise DemError("Create_lines region does not overlap the box")
+    wrap = np.array([bool(dom.periodicity[d]) and lo[d] <= dom.boxlo[d]
+                     and hi[d] >= dom.boxhi[d] for d in range(2)])
+    t0 = MPI.Wtime()
+    if opts["arrange"] == "lattice":
+        x, theta, length = _lattice(opts, lo, hi)
+    else:
+        x, theta, length = _random(sim, opts, lo, hi, wrap)
+    _add(sim, opts, x, theta, length)
+    sim.message(f"Created {len(x)} lines ({opts['arrange']}) in "
+                f"{MPI.Wtime() - t0:.3g} s; {atom.natoms} atoms in total")
+
+
+def _lengths(rng, opts, m):
+    if opts["lmin"] == opts["lmax"]:
+        return np.full(m, float(opts["lmin"]))
+    return opts["lmin"] + (opts["lmax"] - opts["lmin"]) * rng.random(m)
+
+
+def _random(sim, opts, lo, hi, wrap):
+    n = opts["n"]
+    dmin = 0.0 if opts["overlap"] else float(opts["thickness"])
+    rng = np.random.Generator(np.random.Philox(key=opts["seed"]))
+    old_x, old_t, old_l = _existing(sim)
+    nold = len(old_x)
+    total = nold + n
+    x = np.zeros((total, 2))
+    theta = np.zeros(total)
+    length = np.zeros(total)
+    x[:nold], theta[:nold], length[:nold] = old_x, old_t, old_l
+    # centres closer than (l_i + l_j)/2 + D: one cell of the grid at most
+    reach = max(float(opts["lmax"]), float(old_l.max(initial=0.0))) + dmin
+    span = hi - lo
+    nc = np.maximum(np.floor(span / max(reach, 1e-12)), 1).astype(np.int64)
+    nc = np.minimum(nc, int(math.sqrt(4 * total + 64)))
+    csize = span / nc
+    head = np.full(int(nc[0] * nc[1]), -1, np.int64)
+    nxt = np.full(total, -1, np.int64)
+    _insert_many(x, nold, head, nxt, lo, csize, nc)
+    inside = ~wrap           # whole rods inside the region where it has edges
+    nacc, tried = nold, 0
+    limit = 200 * n + 100000
+    batch = int(min(max(2 * n, 4096), 1 << 20))
+    while nacc < total:
+        if tried >= limit:
+            raise DemError(f"create_lines placed only {nacc - nold} of {n} rods after "
+                           f"{tried} attempts: the region is too full for random "
+                           "placement (try arrange lattice, fewer or shorter rods)")
+        cand = np.empty((batch, 4))
+        cand[:, 0:2] = lo + span * rng.random((batch, 2))
+        cand[:, 2] = rng.uniform(-np.pi, np.pi, batch)
+        cand[:, 3] = _lengths(rng, opts, batch)
+        nacc, used = kernel.place(cand, total, x, theta, length, nacc, head, nxt,
+                                  lo, csize, nc, wrap, sim.domain.prd.copy(), dmin,
+                                  lo, hi, inside)
+        tried += used
+    return x[nold:], theta[nold:], length[nold:]
+
+
+def _insert_many(x, count, head, nxt, lo, csize, nc):
+    """Put rods 0..count-1 into the grid's linked lists."""
+    if not count:
+        return
+    ix = np.clip(np.floor((x[:count, 0] - lo[0]) / csize[0]).astype(np.int64), 0,
+                 nc[0] - 1)
+    iy = np.clip(np.floor((x[:count, 1] - lo[1]) / csize[1]).astype(np.int64), 0,
+                 nc[1] - 1)
+    cell = iy * nc[0] + ix
+    order = np.argsort(cell, kind="stable")
+    sc = cell[order]
+    same = sc[1:] == sc[:-1]
+    nxt[order[:-1]] = np.where(same, order[1:], -1)
+    nxt[order[-1]] = -1
+    head[sc[np.r_[True, ~same]]] = order[np.r_[True, ~same]]
+
+
+def _existing(sim):
+    """Centres (wrapped), angles and lengths of every rod that exists (all ranks)."""
+    atom, avec = sim.atom, sim.atom.avec
+    n = atom.nlocal
+    x = atom.x[:n].copy()
+    _wrap(sim.domain, x, np.zeros((n, 2), np.int64))
+    rows = np.column_stack([x, avec.property("theta", n), avec.property("length", n)])
+    rows = np.concatenate(sim.world.allgather(rows)) if sim.nprocs > 1 else rows
+    return rows[:, 0:2].copy(), rows[:, 2].copy(), rows[:, 3].copy()
+
+
+def _lattice(opts, lo, hi):
+    n, d, lmax = opts["n"], float(opts["thickness"]), float(opts["lmax"])
+    span = hi - lo
+    ncol = int(math.floor(span[0] / (lmax + d)))
+    if n and ncol < 1:
+        raise DemError("Create_lines lattice: region narrower than one rod")
+    nrow = int(math.ceil(n / ncol)) if n else 0
+    if nrow and span[1] / nrow < max(d, 1e-300):
+        raise DemError(f"Create_lines lattice: {n} rods need {nrow} rows, only "
+                       f"{int(span[1] / d) if d > 0 else 0} fit in the region")
+    k = np.arange(n)
+    col, row = k % max(ncol, 1), k // max(ncol, 1)
+    x = np.column_stack([lo[0] + (col + 0.5) * span[0] / max(ncol, 1),
+                         lo[1] + (row + 0.5) * span[1] / max(nrow, 1)])
+    rng = np.random.Generator(np.random.Philox(key=opts["seed"]))
+    return x, np.zeros(n), _lengths(rng, opts, n)
+
+
+def _add(sim, opts, x, theta, length):
+    """Append the rods whose centre is in this rank's subdomain, IDs in order."""
+    atom, avec, comm, dom = sim.atom, sim.atom.avec, sim.comm, sim.domain
+    n = len(x)
+    maxtag = int(sim.world.allreduce(int(atom.tag[:atom.nlocal].max(initial=0)),
+                                     op=MPI.MAX))
+    tags = maxtag + 1 + np.arange(n, dtype=np.int64)
+    xw = x.copy()
+    image = np.zeros((n, 2), np.int64)
+    _wrap(dom, xw, image)
+    mine = np.all((xw >= comm.sublo) & (xw < comm.subhi), axis=1)
+    idx = np.flatnonzero(mine)
+    t = np.stack([np.cos(theta[idx]), np.sin(theta[idx])], axis=1) * \
+        (0.5 * length[idx])[:, None]
+    ends = np.hstack([xw[idx] - t, xw[idx] + t])
+    first = atom.nlocal
+    values = np.column_stack([tags[idx], np.full(len(idx), opts["type"]),
+                              np.ones(len(idx)), np.full(len(idx), opts["density"])])
+    avec.data_atom(tags[idx], values.astype(float), xw[idx])
+    avec.data_atom_bonus(first + np.arange(len(idx)), ends)
+    atom.count_global()

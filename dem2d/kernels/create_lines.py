@@ -1,0 +1,135 @@
+"""Random sequential addition of rods (create_lines) on a cell grid."""
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, inline="always")
+def _pt_seg2(px, py, ax, ay, bx, by):
+    ex = bx - ax
+    ey = by - ay
+    wx = px - ax
+    wy = py - ay
+    ee = ex * ex + ey * ey
+    t = 0.0
+    if ee > 0.0:
+        t = min(max((wx * ex + wy * ey) / ee, 0.0), 1.0)
+    dx = wx - t * ex
+    dy = wy - t * ey
+    return dx * dx + dy * dy
+
+
+@njit(cache=True)
+def seg_dist2(ax, ay, bx, by, cx, cy, dx, dy):
+    """Squared distance between segments AB and CD."""
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and \
+            ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
+        return 0.0
+    r = _pt_seg2(ax, ay, cx, cy, dx, dy)
+    r = min(r, _pt_seg2(bx, by, cx, cy, dx, dy))
+    r = min(r, _pt_seg2(cx, cy, ax, ay, bx, by))
+    return min(r, _pt_seg2(dx, dy, ax, ay, bx, by))
+
+
+@njit(cache=True)
+def _cell(x, y, glo, csize, nc):
+    cx = int(math.floor((x - glo[0]) / csize[0]))
+    cy = int(math.floor((y - glo[1]) / csize[1]))
+    return min(max(cx, 0), nc[0] - 1), min(max(cy, 0), nc[1] - 1)
+
+
+@njit(cache=True)
+def insert(k, x, head, nxt, glo, csize, nc):
+    cx, cy = _cell(x[k, 0], x[k, 1], glo, csize, nc)
+    c = cy * nc[0] + cx
+    nxt[k] = head[c]
+    head[c] = k
+
+
+@njit(cache=True)
+def place(cand, nwant, x, theta, length, nacc, head, nxt, glo, csize, nc, wrap, prd,
+          dmin, inside_lo, inside_hi, check_inside):
+    """Try candidates (rows x, y, theta, length) in order; accepted rods are
+    appended to x/theta/length from index ``nacc`` and to the grid.
+
+    A candidate is kept when its segment is at least ``dmin`` from every rod
+    already kept (periodic minimum image in ``wrap`` dimensions) and, in
+    dimensions with ``check_inside``, its segment lies within
+    [inside_lo + dmin/2, inside_hi - dmin/2].  Returns (nacc, candidates used).
+    """
+    d2min = dmin * dmin
+    half_d = 0.5 * dmin
+    used = 0
+    for k in range(cand.shape[0]):
+        if nacc >= nwant:
+            break
+        used += 1
+        xc = cand[k, 0]
+        yc = cand[k, 1]
+        c = math.cos(cand[k, 2])
+        s = math.sin(cand[k, 2])
+        h = 0.5 * cand[k, 3]
+        ok = True
+        for d in range(2):
+            if check_inside[d]:
+                centre = xc if d == 0 else yc
+                ext = abs(c if d == 0 else s) * h + half_d
+                if centre - ext < inside_lo[d] or centre + ext > inside_hi[d]:
+                    ok = False
+        if not ok:
+            continue
+        ax = xc - h * c
+        ay = yc - h * s
+        bx = xc + h * c
+        by = yc + h * s
+        ix, iy = _cell(xc, yc, glo, csize, nc)
+        for oy in range(-1, 2):
+            if not ok:
+                break
+            jy = iy + oy
+            if wrap[1]:
+                jy %= nc[1]
+            elif jy < 0 or jy >= nc[1]:
+                continue
+            for ox in range(-1, 2):
+                if not ok:
+                    break
+                jx = ix + ox
+                if wrap[0]:
+                    jx %= nc[0]
+                elif jx < 0 or jx >= nc[0]:
+                    continue
+                j = head[jy * nc[0] + jx]
+                while j >= 0:
+                    ddx = x[j, 0] - xc
+                    ddy = x[j, 1] - yc
+                    if wrap[0]:
+                        ddx -= prd[0] * math.floor(ddx / prd[0] + 0.5)
+                    if wrap[1]:
+                        ddy -= prd[1] * math.floor(ddy / prd[1] + 0.5)
+                    reach = h + 0.5 * length[j] + dmin
+                    if ddx * ddx + ddy * ddy < reach * reach:
+                        hj = 0.5 * length[j]
+                        cj = math.cos(theta[j])
+                        sj = math.sin(theta[j])
+                        px = xc + ddx
+                        py = yc + ddy
+                        if seg_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
+                                     px + hj * cj, py + hj * sj) < d2min:
+                            ok = False
+                            break
+                    j = nxt[j]
+        if ok:
+            x[nacc, 0] = xc
+            x[nacc, 1] = yc
+            theta[nacc] = cand[k, 2]
+            length[nacc] = cand[k, 3]
+            insert(nacc, x, head, nxt, glo, csize, nc)
+            nacc += 1
+    return nacc, used
