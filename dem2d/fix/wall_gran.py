@@ -93,9 +93,11 @@ class FixWallGran(Fix):
         light = sim.world.allreduce(light, op=MPI.MIN)
         if np.isfinite(light):
             rmin = float(self.rad[1:].min())
-            tc, over = self.model.contact_time(light, rmin, rmin)
+            # a rod end hitting the wall responds with m/4 (see pair line/gran)
+            tc, over = self.model.contact_time(0.25 * light, rmin, rmin)
             report_contact_time(sim, f"fix {self.id} wall/gran", tc, over,
-                                f"m_eff = {light:.6g} (lightest rod)")
+                                f"m_eff = {0.25 * light:.6g} (end of the lightest "
+                                "rod, m/4)")
 
     def setup(self):
         self._apply(update=False)

@@ -91,7 +91,14 @@ class PairLineGran(Pair):
         return cut
 
     def _report_contact_time(self):
-        """t_c of the stiffest type pair, with the lightest rods of each type."""
+        """t_c of the stiffest type pair, with the lightest rods of each type.
+
+        A rod struck at its end, perpendicular to its axis, responds with
+        mass m/4 (1/m + (l/2)^2/I = 4/m): that end-on-end contact is the
+        fastest binary one, so t_c uses m_eff = m_i m_j / (4 (m_i + m_j)),
+        half the time of a collinear collision.  (The force law itself uses
+        the LAMMPS m_eff = m_i m_j / (m_i + m_j).)
+        """
         sim = self.sim
         atom = sim.atom
         n = atom.nlocal
@@ -106,7 +113,7 @@ class PairLineGran(Pair):
                 mi, mj = glob[i], glob[j]
                 if not (np.isfinite(mi) and np.isfinite(mj)):
                     continue
-                meff = mi * mj / (mi + mj)
+                meff = 0.25 * mi * mj / (mi + mj)
                 ri, rj = self.rad[i], self.rad[j]
                 tc, over = self.model.contact_time(meff, ri * rj / (ri + rj), ri + rj)
                 if best is None or tc < best[0]:
@@ -115,7 +122,8 @@ class PairLineGran(Pair):
             return
         tc, over, i, j, meff = best
         report_contact_time(sim, f"pair line/gran/{self.model_name}", tc, over,
-                            f"types {i} {j}, m_eff = {meff:.6g} (lightest rods)")
+                            f"types {i} {j}, m_eff = {meff:.6g} (ends of the lightest "
+                            "rods, m/4 each)")
 
     def compute(self, eflag):
         sim = self.sim
