@@ -45,6 +45,9 @@ class Atom:
         for name, (dtype, cols) in PERATOM.items():
             setattr(self, name, np.zeros((0, cols) if cols else 0, dtype))
         self.type_thickness = None   # per-type rod thickness (granular styles)
+        self.sortfreq = 1000         # atom_modify sort, LAMMPS's default
+        self.sortbin = 0.0           # 0: half the neighbor cutoff
+        self.nextsort = 0            # first reneighbor sorts; saved in restarts
 
     # ---- storage -------------------------------------------------------
     def grow(self, n):
@@ -61,6 +64,32 @@ class Atom:
         self.nmax = nmax
         for fix in self.extra:
             fix.grow_arrays(nmax)
+
+    def sort(self):
+        """Reorder owned rods by spatial bin (LAMMPS's Atom::sort) so that rods
+        near in space are near in memory; the order is a function of the
+        positions only, so runs that sort at the same steps stay identical."""
+        n = self.nlocal
+        if n < 2 or self.nghost:
+            return
+        comm = self.sim.comm
+        binsize = self.sortbin or 0.5 * self.sim.neighbor.cutneighmax
+        if binsize <= 0:
+            return
+        lo, hi = comm.sublo, comm.subhi
+        nb = np.maximum(((hi - lo) / binsize).astype(np.int64), 1)
+        ib = np.clip(((self.x[:n] - lo) / (hi - lo) * nb).astype(np.int64), 0, nb - 1)
+        key = ib[:, 1] * nb[0] + ib[:, 0]
+        order = np.lexsort((self.tag[:n], key))
+        if np.any(order != np.arange(n)):
+            self.avec.copy(order)
+
+    def sort_due(self, step):
+        return self.sortfreq > 0 and step >= self.nextsort
+
+    def schedule_sort(self, step):
+        if self.sortfreq > 0:
+            self.nextsort = (step // self.sortfreq) * self.sortfreq + self.sortfreq
 
     @property
     def nall(self):

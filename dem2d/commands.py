@@ -47,9 +47,27 @@ def _atom_style(sim, args):
 
 
 def _atom_modify(sim, args):
-    # map/sort choices do not change results; accepted for compatibility
+    """``atom_modify sort Nfreq binsize`` (map and first are accepted, no effect)."""
     if not args:
         raise DemError("Illegal atom_modify command")
+    i = 0
+    while i < len(args):
+        key = args[i]
+        if key == "sort":
+            try:
+                sim.atom.sortfreq = int(args[i + 1])
+                sim.atom.sortbin = float(args[i + 2])
+            except (IndexError, ValueError):
+                raise DemError("Illegal atom_modify sort command: needs Nfreq binsize")
+            if sim.atom.sortfreq < 0 or sim.atom.sortbin < 0:
+                raise DemError("Illegal atom_modify sort values: must be >= 0")
+            i += 3
+        elif key in ("map", "first", "id"):
+            if i + 1 >= len(args):
+                raise DemError(f"Illegal atom_modify {key} command")
+            i += 2
+        else:
+            raise DemError(f"Illegal atom_modify keyword {key}")
 
 
 def _pair_coeff(sim, args):

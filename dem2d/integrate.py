@@ -101,6 +101,7 @@ class Verlet:
         sim = self.sim
         update, modify, timer = sim.update, sim.modify, sim.timer
         comm, neighbor, domain = sim.comm, sim.neighbor, sim.domain
+        atom = sim.atom
         for _ in range(nsteps):
             update.ntimestep += 1
             step = update.ntimestep
@@ -111,6 +112,9 @@ class Verlet:
                 timer.stamp("Neigh")
                 domain.pbc()
                 comm.exchange()
+                if atom.sort_due(step):
+                    atom.sort()
+                    atom.schedule_sort(step)
                 comm.borders()
                 timer.stamp("Comm")
                 neighbor.build()

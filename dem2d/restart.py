@@ -193,6 +193,8 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     a["ntimestep"] = update.ntimestep
     a["atime"] = update.atime
     a["atimestep"] = update.atimestep
+    a["nextsort"] = sim.atom.nextsort
+    a["sortfreq"] = sim.atom.sortfreq
     a["dt"] = update.dt
     a["ntypes"] = sim.atom.ntypes
     a["natoms"] = int(sum(counts))
@@ -548,6 +550,9 @@ def read_restart(sim, args):
     update.ntimestep = int(head["ntimestep"])
     update.atime = float(head["atime"])
     update.atimestep = int(head["atimestep"])
+    if "nextsort" in head:
+        sim.atom.nextsort = int(head["nextsort"])
+        sim.atom.sortfreq = int(head["sortfreq"])
     sim.group.names = list(head["groups"])
     sim.force.newton_pair = bool(head["newton_pair"])
     sim.comm.ghost_velocity = bool(head["comm_vel"])
