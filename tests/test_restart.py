@@ -202,3 +202,17 @@ def test_killed_writer_leaves_previous_file(tmp_path):
     assert (tmp_path / "r.h5").read_bytes() == before
     run = run_dem2d("read_restart r.h5\n" + settings + "run 0\n", str(tmp_path))
     assert "Current step  : 10" in run.stdout
+
+
+def test_fix_state_encoding_round_trip():
+    from dem2d.restart import dumps_state, loads_state
+    gen = np.random.Generator(np.random.Philox(key=5))
+    gen.random(7)
+    state = {"rng": gen.bit_generator.state, "origin": np.array([[1.5, -2.0]]),
+             "count": 3, "name": "wall", "big": 2 ** 70}
+    back = loads_state(dumps_state(state))
+    assert back["count"] == 3 and back["name"] == "wall" and back["big"] == 2 ** 70
+    np.testing.assert_array_equal(back["origin"], state["origin"])
+    other = np.random.Generator(np.random.Philox(key=1))
+    other.bit_generator.state = back["rng"]
+    np.testing.assert_array_equal(other.random(5), gen.random(5))
