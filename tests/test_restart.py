@@ -24,7 +24,8 @@ FIELDS = "id x y vx vy theta omegaz"
 N = 150          # steps before and after the restart
 
 
-LJ_SETTINGS = """neighbor 0.5 bin
+LJ_SETTINGS = """atom_modify sort 40 0.0
+neighbor 0.5 bin
 neigh_modify delay 0 every 1 check yes
 fix 1 all nve/line
 fix 2 all enforce2d
@@ -46,7 +47,8 @@ def granular_scene(work):
     rods = jittered_rods(20, 20, 5.0, 0.4, seed=5)
     write_scene(str(work / "data.rods"), rods, temperature=2.0, seed=9)
     top = rods["box"][3]
-    settings = f"""neighbor 0.5 bin
+    settings = f"""atom_modify sort 70 0.0
+neighbor 0.5 bin
 neigh_modify delay 0 every 1 check yes
 fix 1 all nve/line
 fix 2 all enforce2d
