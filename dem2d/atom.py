@@ -77,8 +77,12 @@ class Atom:
         if binsize <= 0:
             return
         lo, hi = comm.sublo, comm.subhi
+        dom = self.sim.domain
+        if dom.triclinic:           # sub-box bounds are fractional there
+            binsize = binsize / dom.prd
         nb = np.maximum(((hi - lo) / binsize).astype(np.int64), 1)
-        ib = np.clip(((self.x[:n] - lo) / (hi - lo) * nb).astype(np.int64), 0, nb - 1)
+        xs = dom.owner_coords(self.x[:n])
+        ib = np.clip(((xs - lo) / (hi - lo) * nb).astype(np.int64), 0, nb - 1)
         key = ib[:, 1] * nb[0] + ib[:, 0]
         order = np.lexsort((self.tag[:n], key))
         if np.any(order != np.arange(n)):

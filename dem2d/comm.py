@@ -6,6 +6,16 @@ swaps (per dimension, per hop, left then right); ``forward_comm`` replays the
 swaps to refresh ghost x and theta (and v, omega with ``comm_modify vel yes``);
 ``reverse_comm`` replays them backwards to sum ghost forces and torques onto
 their owners.  One rank runs the same swaps, sending to itself without MPI.
+
+Triclinic boxes (tilt xy) are cut in fractional ("lamda") coordinates, as
+LAMMPS does: ``sublo``/``subhi`` are then lamda bounds, subdomains are slabs of
+the parallelogram, and exchange/borders compare ``domain.owner_coords(x)``.
+The ghost cutoff in lamda units is the Cartesian cutoff times the norm of the
+corresponding row of h^-1 (distance between planes of constant lamda).
+Every swap remembers its periodic image offset ``pbc`` (integers); the
+Cartesian shift (n_x Lx + n_y xy, n_y Ly) and, with ``fix deform remap v``, the
+velocity shift (h_rate . n) are recomputed from the current box at each
+forward_comm, so a deforming box needs no re-borders for them to be right.
 """
 
 import math
@@ -17,13 +27,13 @@ from .errors import DemError
 
 
 class Swap:
-    __slots__ = ("sendproc", "recvproc", "sendlist", "shift", "first", "nrecv")
+    __slots__ = ("sendproc", "recvproc", "sendlist", "pbc", "first", "nrecv")
 
-    def __init__(self, sendproc, recvproc, sendlist, shift, first, nrecv):
+    def __init__(self, sendproc, recvproc, sendlist, pbc, first, nrecv):
         self.sendproc = sendproc
         self.recvproc = recvproc
         self.sendlist = sendlist
-        self.shift = shift
+        self.pbc = pbc
         self.first = first
         self.nrecv = nrecv
 
@@ -118,6 +128,10 @@ class Comm:
         dom = self.sim.domain
         lo, prd = dom.boxlo, dom.prd
         loc, grid = np.array(self.myloc), np.array(self.procgrid)
+        if dom.triclinic:
+            self.sublo = loc / grid
+            self.subhi = np.where(loc + 1 == grid, 1.0, (loc + 1) / grid)
+            return
         self.sublo = lo + prd * loc / grid
         self.subhi = np.where(loc + 1 == grid, dom.boxhi, lo + prd * (loc + 1) / grid)
 
@@ -130,9 +144,10 @@ class Comm:
         atom, avec = self.sim.atom, self.sim.atom.avec
         atom.nghost = 0
         avec.clear_bonus()
+        dom = self.sim.domain
         for d in range(2):
             n = atom.nlocal
-            xd = atom.x[:n, d]
+            xd = dom.owner_coords(atom.x[:n])[:, d]
             leave = (xd < self.sublo[d]) | (xd >= self.subhi[d])
             if not leave.any() and self.procgrid[d] == 1:
                 continue
@@ -149,7 +164,7 @@ class Comm:
             for rbuf in received:
                 if rbuf is None or not len(rbuf):
                     continue
-                xr = rbuf[:, d]
+                xr = dom.owner_coords(rbuf[:, 0:2])[:, d]
                 keep = (xr >= self.sublo[d]) & (xr < self.subhi[d])
                 avec.unpack_exchange(rbuf[keep])
 
@@ -163,8 +178,9 @@ class Comm:
         atom.nghost = 0
         avec.clear_bonus()
         self.swaps = []
-        c = self.cutghost
+        cuts = self.ghost_cutoffs()
         for d in range(2):
+            c = cuts[d]
             width = self.subhi[d] - self.sublo[d]
             need = int(math.ceil(c / width)) if c > 0 else 0
             if not dom.periodicity[d]:
@@ -176,25 +192,28 @@ class Comm:
             for _ in range(need):
                 new = []
                 for sign, cand in ((-1, cand_lo), (+1, cand_hi)):
-                    xd = atom.x[cand, d]
+                    xd = dom.owner_coords(atom.x[cand])[:, d]
                     if sign < 0:
                         sel = cand[xd < self.sublo[d] + c]
                         edge, dest, src = at_lo, lo_proc, hi_proc
                     else:
                         sel = cand[xd >= self.subhi[d] - c]
                         edge, dest, src = at_hi, hi_proc, lo_proc
-                    shift = np.zeros(2)
+                    pbc = np.zeros(2, np.int64)
                     if edge:
                         if not dom.periodicity[d]:
                             sel = sel[:0]
-                        shift[d] = -sign * dom.prd[d]
-                    buf = pack(sel, shift)
+                        pbc[d] = -sign
+                    if vel:
+                        buf = pack(sel, self.shift(pbc), self.vshift(pbc, sel))
+                    else:
+                        buf = pack(sel, self.shift(pbc))
                     rbuf = self._sendrecv(buf, dest, src, 30 + d)
                     first = atom.nall
                     if rbuf is not None and len(rbuf):
                         avec.unpack_border(rbuf, vel=vel)
                     nrecv = atom.nall - first
-                    self.swaps.append(Swap(dest, src, sel, shift, first, nrecv))
+                    self.swaps.append(Swap(dest, src, sel, pbc, first, nrecv))
                     new.append(np.arange(first, first + nrecv))
                 # next hop forwards what arrived from the opposite side
                 cand_lo, cand_hi = new[1], new[0]
@@ -202,15 +221,63 @@ class Comm:
     def forward_comm(self):
         """Refresh ghost x, theta (and v, omega if ghost velocities are on)."""
         avec = self.sim.atom.avec
-        if self.ghost_velocity:
+        vel = self.ghost_velocity
+        if vel:
             pack, unpack = avec.pack_comm_vel, avec.unpack_comm_vel
         else:
             pack, unpack = avec.pack_comm, avec.unpack_comm
         for s in self.swaps:
-            buf = pack(s.sendlist, s.shift)
+            if vel:
+                buf = pack(s.sendlist, self.shift(s.pbc), self.vshift(s.pbc, s.sendlist))
+            else:
+                buf = pack(s.sendlist, self.shift(s.pbc))
             rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
             if s.nrecv:
                 unpack(s.first, rbuf)
+
+    def ghost_cutoffs(self):
+        """Ghost cutoff per dimension in the units of sublo/subhi."""
+        dom = self.sim.domain
+        c = self.cutghost
+        if not dom.triclinic:
+            return (c, c)
+        lx, ly = dom.prd
+        # rows of h^-1: (1/Lx, -xy/(Lx Ly)) and (0, 1/Ly)
+        return (c * math.hypot(1.0 / lx, dom.xy / (lx * ly)), c / ly)
+
+    def shift(self, pbc):
+        """Cartesian shift of a swap's images (zero without an image offset)."""
+        if not (pbc[0] or pbc[1]):
+            return np.zeros(2)
+        dom = self.sim.domain
+        if not dom.triclinic:
+            out = np.zeros(2)
+            for d in range(2):
+                if pbc[d]:
+                    out[d] = pbc[d] * dom.prd[d]
+            return out
+        return dom.image_shift(pbc)
+
+    def vshift(self, pbc, sendlist):
+        """Velocity shift of a swap's images with ``fix deform remap v``."""
+        dom = self.sim.domain
+        if not dom.deform_vremap or not (pbc[0] or pbc[1]):
+            return None
+        dv = dom.velocity_shift(pbc)
+        mask = self.sim.atom.mask[sendlist]
+        ingroup = (mask & dom.deform_groupbit) != 0
+        if ingroup.all():
+            return dv
+        return dv[None, :] * ingroup[:, None]
+
+    def reverse_comm_array(self, arr):
+        """Sum ghost rows of a per-atom array (nall, k) onto their owners."""
+        for s in reversed(self.swaps):
+            buf = np.ascontiguousarray(arr[s.first:s.first + s.nrecv])
+            rbuf = self._exchange_known(buf, s.recvproc, s.sendproc,
+                                        len(s.sendlist), 60)
+            if len(s.sendlist):
+                np.add.at(arr, s.sendlist, rbuf)
 
     def reverse_comm(self):
         """Sum ghost forces and torques back onto the atoms they are images of."""

@@ -95,6 +95,27 @@ def _uncompute(sim, args):
     sim.modify.delete_compute(args[0])
 
 
+def _change_box(sim, args):
+    """``change_box GROUP triclinic|ortho ...`` (dem2d: box shape switches only;
+    use fix deform to change bounds or tilt)."""
+    sim.require_box("Change_box")
+    if len(args) < 2:
+        raise DemError("Illegal change_box command")
+    sim.group.find(args[0])
+    dom = sim.domain
+    for word in args[1:]:
+        if word == "triclinic":
+            dom.triclinic = True
+        elif word == "ortho":
+            if dom.xy != 0.0:
+                raise DemError("Cannot change box to orthogonal when tilt is non-zero")
+            dom.triclinic = False
+        else:
+            raise DemError(f"change_box keyword {word} is not supported by dem2d "
+                           "(use triclinic or ortho; fix deform changes the box)")
+    sim.comm.set_subdomain()
+
+
 def _info(sim, args):
     atom = sim.atom
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
@@ -146,6 +167,7 @@ TABLE = {
     "undump": undump,
     "run": run_command,
     "info": _info,
+    "change_box": _change_box,
     "write_restart": write_restart_command,
     "restart": restart_command,
     "read_restart": read_restart,

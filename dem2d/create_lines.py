@@ -227,7 +227,8 @@ def _add(sim, opts, x, theta, length):
     xw = x.copy()
     image = np.zeros((n, 2), np.int64)
     _wrap(dom, xw, image)
-    mine = np.all((xw >= comm.sublo) & (xw < comm.subhi), axis=1)
+    xo = dom.owner_coords(xw)
+    mine = np.all((xo >= comm.sublo) & (xo < comm.subhi), axis=1)
     idx = np.flatnonzero(mine)
     t = np.stack([np.cos(theta[idx]), np.sin(theta[idx])], axis=1) * \
         (0.5 * length[idx])[:, None]

@@ -1,6 +1,12 @@
 """Simulation box, boundaries and periodic images (LAMMPS's Domain), 2D.
 
-Orthogonal boxes only for now; z bounds are kept for file formats.
+Orthogonal or triclinic (tilt xy only, as a 2D LAMMPS box) boxes; z bounds are
+kept for file formats.  Edge vectors a = (Lx, 0), b = (xy, Ly); fractional
+("lamda") coordinates s with x = lo + s_x a + s_y b are used by Comm to cut a
+triclinic box into subdomains.  ``fix deform`` changes the box through
+``change_box``/``set_tilt`` and sets ``h_rate`` = (dLx/dt, dLy/dt, dxy/dt) and
+``h_ratelo`` (rate of boxlo), used for the velocity remap of ghosts and of rods
+wrapped across a periodic boundary when ``deform_vremap`` is set.
 """
 
 import numpy as np
@@ -18,6 +24,12 @@ class Domain:
         self.boxhi = np.ones(2)
         self.zlo, self.zhi = -0.5, 0.5
         self.regions = {}
+        self.xy = 0.0
+        self.triclinic = False
+        self.h_rate = np.zeros(3)       # dLx/dt, dLy/dt, dxy/dt
+        self.h_ratelo = np.zeros(2)
+        self.deform_vremap = False
+        self.deform_groupbit = 0
 
     # ---- commands --------------------------------------------------------
     def set_boundary(self, args):
@@ -49,6 +61,69 @@ class Domain:
         self.zlo, self.zhi = zlo, zhi
         self.box_exist = True
 
+    def set_tilt(self, xy):
+        xy = float(xy)
+        if xy != 0.0 and not self.triclinic:
+            raise DemError("Cannot set a non-zero xy tilt for an orthogonal box "
+                           "(use change_box all triclinic)")
+        if xy != 0.0 and not self.periodicity[1]:
+            raise DemError("Triclinic box with xy tilt requires a periodic y dimension")
+        self.xy = xy
+
+    def change_box(self, lo, hi, xy=None):
+        """New bounds (and tilt) during a run; subdomains follow."""
+        self.boxlo = np.asarray(lo, float).copy()
+        self.boxhi = np.asarray(hi, float).copy()
+        if xy is not None:
+            self.xy = float(xy)
+        self.sim.comm.set_subdomain()
+
+    # ---- fractional coordinates ---------------------------------------------
+    def x2lamda(self, x):
+        lam = np.empty_like(x)
+        p = self.prd
+        lam[:, 1] = (x[:, 1] - self.boxlo[1]) / p[1]
+        lam[:, 0] = (x[:, 0] - self.boxlo[0] - self.xy * lam[:, 1]) / p[0]
+        return lam
+
+    def lamda2x(self, lam):
+        x = np.empty_like(lam)
+        p = self.prd
+        x[:, 0] = self.boxlo[0] + lam[:, 0] * p[0] + lam[:, 1] * self.xy
+        x[:, 1] = self.boxlo[1] + lam[:, 1] * p[1]
+        return x
+
+    def owner_coords(self, x):
+        """The coordinates Comm's sublo/subhi are expressed in (x, or lamda)."""
+        return self.x2lamda(x) if self.triclinic else x
+
+    def image_shift(self, pbc):
+        """Cartesian shift of a periodic image with image offsets pbc (.., 2)."""
+        pbc = np.asarray(pbc, float)
+        p = self.prd
+        out = np.empty(pbc.shape)
+        out[..., 0] = pbc[..., 0] * p[0] + pbc[..., 1] * self.xy
+        out[..., 1] = pbc[..., 1] * p[1]
+        return out
+
+    def velocity_shift(self, pbc):
+        """Streaming-velocity jump of a periodic image (``fix deform remap v``)."""
+        pbc = np.asarray(pbc, float)
+        h = self.h_rate
+        out = np.empty(pbc.shape)
+        out[..., 0] = pbc[..., 0] * h[0] + pbc[..., 1] * h[2]
+        out[..., 1] = pbc[..., 1] * h[1]
+        return out
+
+    def streaming_velocity(self, x):
+        """Affine velocity field of the deforming box at centres x (n, 2)."""
+        lam = self.x2lamda(x)
+        h = self.h_rate
+        out = np.empty_like(x)
+        out[:, 0] = self.h_ratelo[0] + lam[:, 0] * h[0] + lam[:, 1] * h[2]
+        out[:, 1] = self.h_ratelo[1] + lam[:, 1] * h[1]
+        return out
+
     @property
     def prd(self):
         return self.boxhi - self.boxlo
@@ -59,29 +134,59 @@ class Domain:
         return p[0] * p[1]
 
     # ---- periodic wrapping -------------------------------------------------
-    def pbc(self):
-        """Wrap owned centres back into periodic dimensions, updating images."""
+    def pbc(self, vremap=True):
+        """Wrap owned centres back into periodic dimensions, updating images
+        (and, with ``fix deform remap v``, velocities of rods in its group)."""
         atom = self.sim.atom
         n = atom.nlocal
-        x = atom.x[:n]
-        for d in range(2):
+        self.wrap_arrays(atom.x[:n], atom.image[:n],
+                         atom.v[:n] if (vremap and self.deform_vremap) else None,
+                         (atom.mask[:n] & self.deform_groupbit) != 0
+                         if (vremap and self.deform_vremap) else None)
+
+    def wrap_arrays(self, x, image, v=None, vsel=None):
+        """pbc on arrays (in place): y first (it moves x by the tilt), then x."""
+        order = (1, 0) if self.triclinic else (0, 1)
+        for d in order:
             if not self.periodicity[d]:
                 continue
             lo, hi, p = self.boxlo[d], self.boxhi[d], self.prd[d]
-            below = x[:, d] < lo
+            if self.triclinic and d == 0:
+                xd = x[:, 0] - self.xy * (x[:, 1] - self.boxlo[1]) / self.prd[1]
+            else:
+                xd = x[:, d]
+            below = xd < lo
             if below.any():
                 x[below, d] += p
-                atom.image[:n][below, d] -= 1
+                if self.triclinic and d == 1:
+                    x[below, 0] += self.xy
+                image[below, d] -= 1
+                if v is not None:
+                    pbc = np.zeros(2)
+                    pbc[d] = 1
+                    v[below & vsel] += self.velocity_shift(pbc)
                 # a value within round-off below lo can land exactly on hi
-                x[below & (x[:, d] >= hi), d] = lo
-            above = x[:, d] >= hi
+                if not self.triclinic:
+                    x[below & (x[:, d] >= hi), d] = lo
+            if self.triclinic and d == 0:
+                xd = x[:, 0] - self.xy * (x[:, 1] - self.boxlo[1]) / self.prd[1]
+            else:
+                xd = x[:, d]
+            above = xd >= hi
             if above.any():
                 x[above, d] -= p
-                x[above & (x[:, d] < lo), d] = lo
-                atom.image[:n][above, d] += 1
+                if self.triclinic and d == 1:
+                    x[above, 0] -= self.xy
+                if not self.triclinic:
+                    x[above & (x[:, d] < lo), d] = lo
+                image[above, d] += 1
+                if v is not None:
+                    pbc = np.zeros(2)
+                    pbc[d] = -1
+                    v[above & vsel] += self.velocity_shift(pbc)
 
     def unmap(self, x, image):
-        return x + image * self.prd
+        return x + self.image_shift(image)
 
     def inside(self, x):
         """Boolean per centre: inside the box (in non-periodic dimensions)."""
@@ -92,6 +197,14 @@ class Domain:
         return ok
 
     def minimum_image(self, dx):
+        if self.triclinic:
+            if self.periodicity[1]:
+                k = np.round(dx[..., 1] / self.prd[1])
+                dx[..., 1] -= k * self.prd[1]
+                dx[..., 0] -= k * self.xy
+            if self.periodicity[0]:
+                dx[..., 0] -= self.prd[0] * np.round(dx[..., 0] / self.prd[0])
+            return dx
         for d in range(2):
             if self.periodicity[d]:
                 p = self.prd[d]

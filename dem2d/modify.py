@@ -89,6 +89,8 @@ class Modify:
         if fid not in self.fixes:
             raise DemError(f"Could not find fix ID {fid} to delete")
         fix = self.fixes.pop(fid)
+        if hasattr(fix, "release"):
+            fix.release()
         if fix in self.sim.atom.extra:
             self.sim.atom.extra.remove(fix)
 

@@ -31,6 +31,8 @@ class Neighbor:
         self.firstneigh = np.zeros(0, np.int64)
         self.xhold = np.zeros((0, 2))
         self.thetahold = np.zeros(0)
+        self.boxhold = None
+        self.force_next = False       # set by a tilt flip: rebuild next step
 
     # ---- commands --------------------------------------------------------
     def set(self, args):
@@ -136,6 +138,9 @@ class Neighbor:
     def decide(self):
         """True when this step must reneighbor (LAMMPS's Neighbor::decide)."""
         self.ago += 1
+        if self.force_next:
+            self.force_next = False
+            return True
         if self.ago >= self.delay and self.ago % self.every == 0:
             if self.once:
                 return False
@@ -150,10 +155,28 @@ class Neighbor:
         dmax = kn.max_displacement_sq(atom.x, self.xhold, atom.line, atom.avec.theta,
                                       self.thetahold, atom.radius, n, self.rotation)
         trigger = 0.5 * self.skin
+        dbox = self._box_motion()
+        if dbox > 0.0:
+            # images of rods moved with the box: the pair budget shrinks
+            trigger = max(0.5 * (self.skin - dbox), 0.0)
         flag = self.sim.world.allreduce(int(dmax > trigger * trigger))
         if flag and self.ago == max(self.every, self.delay):
             self.ndanger += 1
         return bool(flag)
+
+    def _box_state(self):
+        dom = self.sim.domain
+        return np.array([dom.boxlo[0], dom.boxlo[1], dom.prd[0], dom.prd[1], dom.xy])
+
+    def _box_motion(self):
+        """Largest change of a periodic image offset (a, b edge vectors) since
+        the last build (0 for a box that did not change)."""
+        if self.boxhold is None:
+            return 0.0
+        d = self._box_state() - self.boxhold
+        if not d.any():
+            return 0.0
+        return float(abs(d[2]) + np.hypot(d[3], d[4]))
 
     def build(self):
         """Rebuild the half list from the current owned and ghost centres."""
@@ -163,6 +186,7 @@ class Neighbor:
         self.ago = 0
         self.ncalls += 1
         self.lastcall = sim.update.ntimestep
+        self.boxhold = self._box_state()
         self.xhold = atom.x[:n].copy()
         self.thetahold = kn.rod_angles(atom.line, atom.avec.theta, n)
         if len(self.numneigh) < n:

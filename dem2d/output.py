@@ -9,7 +9,9 @@ HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
           "temp": "Temp", "ke": "KinEng", "pe": "PotEng", "etotal": "TotEng",
           "press": "Press", "atoms": "Atoms", "cpu": "CPU", "tpcpu": "T/CPU",
           "spcpu": "S/CPU", "epair": "E_pair", "emol": "E_mol", "evdwl": "E_vdwl",
-          "vol": "Volume", "lx": "Lx", "ly": "Ly", "erotate": "E_rot"}
+          "vol": "Volume", "lx": "Lx", "ly": "Ly", "erotate": "E_rot",
+          "xy": "Xy", "xlo": "Xlo", "xhi": "Xhi", "ylo": "Ylo", "yhi": "Yhi",
+          "pxx": "Pxx", "pyy": "Pyy", "pxy": "Pxy"}
 INTEGER = ("step", "elapsed", "atoms")
 EXTENSIVE = ("ke", "pe", "etotal", "epair", "emol", "evdwl", "erotate")
 STYLES = {"one": ["step", "temp", "epair", "emol", "etotal", "press"]}
@@ -110,6 +112,14 @@ class Thermo:
             return sim.domain.volume
         if word in ("lx", "ly"):
             return float(sim.domain.prd[0 if word == "lx" else 1])
+        if word == "xy":
+            return float(sim.domain.xy)
+        if word in ("xlo", "xhi", "ylo", "yhi"):
+            d = 0 if word[0] == "x" else 1
+            return float((sim.domain.boxlo if word[1:] == "lo" else sim.domain.boxhi)[d])
+        if word in ("pxx", "pyy", "pxy"):
+            k = {"pxx": 0, "pyy": 1, "pxy": 3}[word]
+            return float(modify.get_compute("thermo_press").vector()[k])
         if word in ("cpu", "tpcpu", "spcpu"):
             return update.cpu_value(word)
         if word == "temp":

@@ -82,8 +82,10 @@ def _parse_header(path, text):
             if line.endswith(("xlo xhi", "ylo yhi", "zlo zhi")):
                 box[words[2][0]] = (float(words[0]), float(words[1]))
             elif line.endswith("xy xz yz"):
-                if any(float(w) != 0.0 for w in words[:3]):
-                    raise DataFileError(path, i, "Triclinic boxes are not supported yet")
+                if float(words[1]) != 0.0 or float(words[2]) != 0.0:
+                    raise DataFileError(path, i, "xz and yz tilts must be 0 for a 2d "
+                                        "simulation")
+                box["xy"] = float(words[0])
             else:
                 key = " ".join(words[1:])
                 if key in HEADER_COUNTS:
@@ -234,9 +236,14 @@ def read_data(sim, args):
                        if sim.me == 0 else None)
     box = head["box"]
     zlo, zhi = box.get("z", (-0.5, 0.5))
+    if "xy" in box:                 # a tilt line makes the box triclinic
+        sim.domain.triclinic = True
+        sim.domain.set_tilt(box["xy"])
     create_box.setup_box(sim, head["ntypes"], (box["x"][0], box["y"][0]),
                          (box["x"][1], box["y"][1]), zlo, zhi)
-    sim.message(f"  orthogonal box = ({box['x'][0]:g} {box['y'][0]:g} {zlo:g}) to "
+    kind = "triclinic" if sim.domain.triclinic else "orthogonal"
+    tilt = f" with tilt ({sim.domain.xy:g} 0 0)" if sim.domain.triclinic else ""
+    sim.message(f"  {kind} box{tilt} = ({box['x'][0]:g} {box['y'][0]:g} {zlo:g}) to "
                 f"({box['x'][1]:g} {box['y'][1]:g} {zhi:g})")
     comm = sim.comm
     bounds = world.gather((comm.sublo, comm.subhi))
@@ -278,7 +285,17 @@ def _split_by_rank(sim, path, data, bounds):
     dom = sim.domain
     x = data["x"]
     image = data["image"]
-    for d in range(2):
+    if dom.triclinic:
+        dom.wrap_arrays(x, image)
+        xo = dom.x2lamda(x)
+        if not dom.periodicity[0]:
+            out = (xo[:, 0] < 0.0) | (xo[:, 0] >= 1.0)
+            if out.any():
+                k = int(np.flatnonzero(out)[0])
+                raise DataFileError(path, int(data["atom_line"][k]),
+                                    f"Atom {int(data['tag'][k])} centre is outside "
+                                    "the non-periodic box")
+    for d in range(2 if not dom.triclinic else 0):
         lo, hi, p = dom.boxlo[d], dom.boxhi[d], dom.prd[d]
         if dom.periodicity[d]:
             shift = np.floor((x[:, d] - lo) / p)
@@ -293,8 +310,9 @@ def _split_by_rank(sim, path, data, bounds):
                                     f"Atom {int(data['tag'][k])} centre is outside "
                                     "the non-periodic box")
     owner = np.full(len(x), -1, np.int64)
+    xo = dom.owner_coords(x)
     for rank, (lo, hi) in enumerate(bounds):
-        inside = np.all((x >= lo) & (x < hi), axis=1)
+        inside = np.all((xo >= lo) & (xo < hi), axis=1)
         owner[inside] = rank
     parts = []
     for rank in range(len(bounds)):

@@ -603,6 +603,9 @@ def _version():
 
 def _wrap(dom, x, image):
     """Domain.pbc on arrays: wrap periodic dimensions, counting images."""
+    if dom.triclinic:
+        dom.wrap_arrays(x, image)
+        return
     for d in range(2):
         if not dom.periodicity[d]:
             continue
@@ -644,6 +647,7 @@ def _read_rows(sim, fh, head, exact):
             if not dom.periodicity[d]:
                 xs[:, d] = np.clip(xs[:, d], dom.boxlo[d],
                                    np.nextafter(dom.boxhi[d], -np.inf))
+        xs = dom.owner_coords(xs)
         mine = np.all((xs >= comm.sublo) & (xs < comm.subhi), axis=1)
         if not mine.any():
             continue

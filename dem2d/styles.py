@@ -6,5 +6,5 @@ from .dump import custom  # noqa: F401
 from .fix import enforce2d, nve_line  # noqa: F401
 from .pair import line_lj  # noqa: F401
 from .pair import line_gran  # noqa: F401
-from .fix import gravity, langevin, viscous, wall_gran  # noqa: F401
+from .fix import deform, gravity, langevin, viscous, wall_gran  # noqa: F401
 from .dump import vtk as dump_vtk  # noqa: F401
