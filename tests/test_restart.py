@@ -218,3 +218,19 @@ def test_fix_state_encoding_round_trip():
     other = np.random.Generator(np.random.Philox(key=1))
     other.bit_generator.state = back["rng"]
     np.testing.assert_array_equal(other.random(5), gen.random(5))
+
+
+def test_restart_written_during_a_run_continues_exactly(tmp_path):
+    """A `restart N` file holds the run's own forces: exact even when the restart
+    step is not a thermo (energy) step."""
+    boundary, settings, pair = lj_scene(tmp_path)
+    settings = settings.replace("thermo 50", "thermo 100")
+    nprocs = 2
+    dump = f"dump d all custom 120 {{}} {FIELDS}\ndump_modify d sort id format float %.17g\n"
+    run_dem2d(HEAD.format(boundary=boundary) + pair + settings + dump.format("full.dump")
+              + "restart 70 mid.*.h5\nrun 120\n", str(tmp_path), nprocs=nprocs)
+    run_dem2d("read_restart mid.70.h5\n" + settings + dump.format("second.dump")
+              + "run 50\n", str(tmp_path), nprocs=nprocs)
+    a = read_dump(str(tmp_path / "full.dump"))[120]["data"]
+    b = read_dump(str(tmp_path / "second.dump"))[120]["data"]
+    assert np.array_equal(a, b), f"max diff {np.abs(a - b).max()}"
