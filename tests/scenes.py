@@ -94,3 +94,20 @@ def run_dem2d(script_text, workdir, nprocs=1, args=(), check=True, timeout=600,
         raise RuntimeError(f"dem2d failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
                            f"{proc.stderr[-3000:]}")
     return proc
+
+
+def data_sections(path):
+    """Numeric rows of the Atoms, Lines and Velocities sections of a data file."""
+    sections, name = {}, None
+    with open(path) as fh:
+        lines = fh.read().splitlines()[1:]
+    for line in lines:
+        words = line.split("#", 1)[0].split()
+        if not words:
+            continue
+        if words[0] in ("Atoms", "Lines", "Velocities"):
+            name = words[0]
+            sections[name] = []
+        elif name:
+            sections[name].append([float(w) for w in words])
+    return {k: np.array(v) for k, v in sections.items()}

@@ -6,7 +6,7 @@ import pytest
 
 from dem2d import rodgen
 from lammps_ref import mpirun_path
-from scenes import run_dem2d
+from scenes import data_sections, run_dem2d
 
 HEAD = """units lj
 dimension 2
@@ -18,18 +18,9 @@ create_box 2 box
 
 
 def read_rods(path):
-    """ids, types, molecules, densities, endpoints from a written data file."""
-    sections, name = {}, None
-    for line in open(path).read().splitlines()[1:]:
-        words = line.split()
-        if not words:
-            continue
-        if words[0] in ("Atoms", "Lines", "Velocities"):
-            name = words[0]
-            sections[name] = []
-        elif name:
-            sections[name].append([float(w) for w in words])
-    atoms, lines = np.array(sections["Atoms"]), np.array(sections["Lines"])
+    """Atoms and Lines rows of a written data file (same ids, same order)."""
+    sections = data_sections(path)
+    atoms, lines = sections["Atoms"], sections["Lines"]
     assert np.array_equal(atoms[:, 0], lines[:, 0])
     return atoms, lines
 

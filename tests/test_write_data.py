@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from lammps_ref import have_lmp, mpirun_path, read_dump, run_lmp
-from scenes import LJ_SCRIPT, jittered_rods, run_dem2d, write_scene
+from scenes import LJ_SCRIPT, data_sections, jittered_rods, run_dem2d, write_scene
 
 ENDS = "id end1x end1y end2x end2y"
 PAIR = "pair_style line/lj 7.5\npair_coeff * * 1.0 1.0 1.0 1.0 2.5\n"
@@ -65,24 +65,9 @@ def test_dem2d_reads_its_own_file(written):
     np.testing.assert_array_equal(back[:, 0], dem[:, 0])
     assert _periodic_diff(back[:, 1:5], dem[:, 1:5], box) <= 1e-12
     np.testing.assert_array_equal(back[:, 5:], dem[:, 5:])
-    first = _numbers(work / "out.data")
-    second = _numbers(work / "again.data")
+    first = data_sections(work / "out.data")
+    second = data_sections(work / "again.data")
     assert first.keys() == second.keys()
     for name in first:
         assert first[name].shape == second[name].shape
         assert np.abs(first[name] - second[name]).max() <= 1e-12, name
-
-
-def _numbers(path):
-    """Numeric rows of each section."""
-    sections, name = {}, None
-    for line in path.read_text().splitlines()[1:]:
-        words = line.split()
-        if not words:
-            continue
-        if words[0] in ("Atoms", "Lines", "Velocities"):
-            name = words[0]
-            sections[name] = []
-        elif name:
-            sections[name].append([float(w) for w in words])
-    return {k: np.array(v) for k, v in sections.items()}

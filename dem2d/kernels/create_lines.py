@@ -2,39 +2,9 @@
 
 import math
 
-import numpy as np
 from numba import njit
 
-
-@njit(cache=True, inline="always")
-def _pt_seg2(px, py, ax, ay, bx, by):
-    ex = bx - ax
-    ey = by - ay
-    wx = px - ax
-    wy = py - ay
-    ee = ex * ex + ey * ey
-    t = 0.0
-    if ee > 0.0:
-        t = min(max((wx * ex + wy * ey) / ee, 0.0), 1.0)
-    dx = wx - t * ex
-    dy = wy - t * ey
-    return dx * dx + dy * dy
-
-
-@njit(cache=True)
-def seg_dist2(ax, ay, bx, by, cx, cy, dx, dy):
-    """Squared distance between segments AB and CD."""
-    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
-    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
-    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
-    if ((d1 > 0.0 and d2 < 0.0) or (d1 < 0.0 and d2 > 0.0)) and \
-            ((d3 > 0.0 and d4 < 0.0) or (d3 < 0.0 and d4 > 0.0)):
-        return 0.0
-    r = _pt_seg2(ax, ay, cx, cy, dx, dy)
-    r = min(r, _pt_seg2(bx, by, cx, cy, dx, dy))
-    r = min(r, _pt_seg2(cx, cy, ax, ay, bx, by))
-    return min(r, _pt_seg2(dx, dy, ax, ay, bx, by))
+from .geometry import segment_dist2
 
 
 @njit(cache=True)
@@ -120,7 +90,7 @@ def place(cand, nwant, x, theta, length, nacc, head, nxt, glo, csize, nc, wrap, 
                         sj = math.sin(theta[j])
                         px = xc + ddx
                         py = yc + ddy
-                        if seg_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
+                        if segment_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
                                      px + hj * cj, py + hj * sj) < d2min:
                             ok = False
                             break
