@@ -286,7 +286,10 @@ def _split_by_rank(sim, path, data, bounds):
     x = data["x"]
     image = data["image"]
     if dom.triclinic:
+        x0 = x.copy()
         dom.wrap_arrays(x, image)
+        moved = x - x0             # wrapped rods carry their end points along
+        data["ends"] = data["ends"] + np.hstack([moved, moved])
         xo = dom.x2lamda(x)
         if not dom.periodicity[0]:
             out = (xo[:, 0] < 0.0) | (xo[:, 0] >= 1.0)

@@ -187,6 +187,8 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     a["dimension"] = sim.dimension
     a["boxlo"] = dom.boxlo
     a["boxhi"] = dom.boxhi
+    a["triclinic"] = int(dom.triclinic)
+    a["xy"] = float(dom.xy)
     a["zlo"] = dom.zlo
     a["zhi"] = dom.zhi
     a["boundary"] = _json_attr(dom.boundary)
@@ -540,10 +542,15 @@ def read_restart(sim, args):
     sim.dimension = int(head["dimension"])
     boundary = head["boundary"]
     sim.domain.set_boundary(["".join(b) for b in boundary])
+    if int(head.get("triclinic", 0)):
+        sim.domain.triclinic = True
+        sim.domain.set_tilt(float(head.get("xy", 0.0)))
     create_box.setup_box(sim, head["ntypes"], head["boxlo"], head["boxhi"],
                          head["zlo"], head["zhi"])
     dom = sim.domain
-    sim.message(f"  orthogonal box = ({dom.boxlo[0]:g} {dom.boxlo[1]:g} {dom.zlo:g}) "
+    tilt = f"triclinic box with tilt ({dom.xy:g} 0 0)" if dom.triclinic \
+        else "orthogonal box"
+    sim.message(f"  {tilt} = ({dom.boxlo[0]:g} {dom.boxlo[1]:g} {dom.zlo:g}) "
                 f"to ({dom.boxhi[0]:g} {dom.boxhi[1]:g} {dom.zhi:g})")
     update = sim.update
     update.dt = float(head["dt"])
@@ -601,25 +608,6 @@ def _version():
     return __version__
 
 
-def _wrap(dom, x, image):
-    """Domain.pbc on arrays: wrap periodic dimensions, counting images."""
-    if dom.triclinic:
-        dom.wrap_arrays(x, image)
-        return
-    for d in range(2):
-        if not dom.periodicity[d]:
-            continue
-        lo, hi, p = dom.boxlo[d], dom.boxhi[d], dom.prd[d]
-        below = x[:, d] < lo
-        x[below, d] += p
-        image[below, d] -= 1
-        x[below & (x[:, d] >= hi), d] = lo
-        above = x[:, d] >= hi
-        x[above, d] -= p
-        x[above & (x[:, d] < lo), d] = lo
-        image[above, d] += 1
-
-
 def _read_rows(sim, fh, head, exact):
     """This rank's rows, read in chunks: its own block (exact) or the rows whose
     centre lies in its subdomain."""
@@ -641,7 +629,7 @@ def _read_rows(sim, fh, head, exact):
             continue
         x = fh["atoms/x"][start:stop]
         image = fh["atoms/image"][start:stop]
-        _wrap(dom, x, image)
+        dom.wrap_arrays(x, image)
         xs = x.copy()
         for d in range(2):
             if not dom.periodicity[d]:

@@ -1,7 +1,7 @@
 """Importing this module registers every command and style with the registry."""
 
 from . import commands  # noqa: F401
-from .compute import erotate_asphere, ke, pe, pressure, property_atom, reduce, temp  # noqa: F401
+from .compute import erotate_asphere, ke, nematic, pe, pressure, property_atom, reduce, temp  # noqa: F401
 from .dump import custom  # noqa: F401
 from .fix import enforce2d, nve_line  # noqa: F401
 from .pair import line_lj  # noqa: F401

@@ -14,7 +14,6 @@ import os
 import numpy as np
 
 from .errors import DemError
-from .restart import _wrap
 
 
 
@@ -36,7 +35,7 @@ def write_data(sim, args):
     rows = avec.pack_data()
     x, image = rows["x"], rows["image"]
     e1, e2 = avec.endpoints(n)
-    _wrap(dom, x, image)
+    dom.wrap_arrays(x, image)
     shift = x - atom.x[:n]          # whole box lengths where a centre was wrapped
     local = np.column_stack([rows["tag"], rows["molecule"], rows["type"],
                              rows["lineflag"], rows["density"], x, image,
@@ -66,7 +65,9 @@ def _write(sim, path, t):
            f"{len(t)} atoms\n{sim.atom.ntypes} atom types\n{int(line.sum())} lines\n\n",
            f"{dom.boxlo[0]:.17g} {dom.boxhi[0]:.17g} xlo xhi\n",
            f"{dom.boxlo[1]:.17g} {dom.boxhi[1]:.17g} ylo yhi\n",
-           f"{dom.zlo:.17g} {dom.zhi:.17g} zlo zhi\n\nAtoms # line\n\n"]
+           f"{dom.zlo:.17g} {dom.zhi:.17g} zlo zhi\n"
+           + (f"{dom.xy:.17g} 0 0 xy xz yz\n" if dom.triclinic else "")
+           + "\nAtoms # line\n\n"]
     out += [f"{a} {m} {ty} {lf} {d:.17g} {x:.17g} {y:.17g} 0 {ix} {iy} 0\n"
             for a, (m, ty, lf), d, x, y, (ix, iy) in
             zip(tag.tolist(), ints.tolist(), t[:, 4].tolist(), t[:, 5].tolist(),

@@ -104,7 +104,7 @@ class DumpCustom:
                 col = np.zeros(n)
             elif f in ("xu", "yu"):
                 d = 0 if f == "xu" else 1
-                col = atom.x[:n, d] + atom.image[:n, d] * sim.domain.prd[d]
+                col = sim.domain.unmap(atom.x[:n], atom.image[:n])[:, d]
             elif f in ("ix", "iy"):
                 col = atom.image[:n, 0 if f == "ix" else 1].astype(float)
             elif f.startswith("c_"):
@@ -176,11 +176,20 @@ class DumpCustom:
         dom = self.sim.domain
         b = dom.boundary
         bounds = " ".join("".join(x) for x in b)
+        if dom.triclinic:       # bounding box of the parallelogram + tilts
+            xy = dom.xy
+            box = [f"ITEM: BOX BOUNDS xy xz yz {bounds}\n",
+                   f"{dom.boxlo[0] + min(0.0, xy):.16e} "
+                   f"{dom.boxhi[0] + max(0.0, xy):.16e} {xy:.16e}\n",
+                   f"{dom.boxlo[1]:.16e} {dom.boxhi[1]:.16e} {0.0:.16e}\n",
+                   f"{dom.zlo:.16e} {dom.zhi:.16e} {0.0:.16e}\n"]
+        else:
+            box = [f"ITEM: BOX BOUNDS {bounds}\n",
+                   f"{dom.boxlo[0]:.16e} {dom.boxhi[0]:.16e}\n",
+                   f"{dom.boxlo[1]:.16e} {dom.boxhi[1]:.16e}\n",
+                   f"{dom.zlo:.16e} {dom.zhi:.16e}\n"]
         head = [f"ITEM: TIMESTEP\n{step}\n", f"ITEM: NUMBER OF ATOMS\n{len(data)}\n",
-                f"ITEM: BOX BOUNDS {bounds}\n",
-                f"{dom.boxlo[0]:.16e} {dom.boxhi[0]:.16e}\n",
-                f"{dom.boxlo[1]:.16e} {dom.boxhi[1]:.16e}\n",
-                f"{dom.zlo:.16e} {dom.zhi:.16e}\n",
+                *box,
                 "ITEM: ATOMS " + " ".join(self.fields) + "\n"]
         if self.format_line:
             fmt = self.format_line
