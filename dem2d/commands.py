@@ -135,6 +135,13 @@ def _info(sim, args):
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
 
 
+def _timer(sim, args):
+    """``timer`` levels are accepted; dem2d always keeps the section timings."""
+    for word in args:
+        if word not in ("off", "loop", "normal", "full", "sync", "nosync"):
+            raise DemError(f"Illegal timer keyword {word} (timeout is not supported)")
+
+
 TABLE = {
     "units": _units_cmd,
     "dimension": _dimension,
@@ -167,6 +174,7 @@ TABLE = {
     "undump": undump,
     "run": run_command,
     "info": _info,
+    "timer": _timer,
     "change_box": _change_box,
     "write_restart": write_restart_command,
     "restart": restart_command,

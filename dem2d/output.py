@@ -8,11 +8,11 @@ from .errors import DemError
 HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
           "temp": "Temp", "ke": "KinEng", "pe": "PotEng", "etotal": "TotEng",
           "press": "Press", "atoms": "Atoms", "cpu": "CPU", "tpcpu": "T/CPU",
-          "spcpu": "S/CPU", "epair": "E_pair", "emol": "E_mol", "evdwl": "E_vdwl",
+          "spcpu": "S/CPU", "cpuremain": "CPULeft", "part": "Part", "epair": "E_pair", "emol": "E_mol", "evdwl": "E_vdwl",
           "vol": "Volume", "lx": "Lx", "ly": "Ly", "erotate": "E_rot",
           "xy": "Xy", "xlo": "Xlo", "xhi": "Xhi", "ylo": "Ylo", "yhi": "Yhi",
           "pxx": "Pxx", "pyy": "Pyy", "pxy": "Pxy"}
-INTEGER = ("step", "elapsed", "atoms")
+INTEGER = ("step", "elapsed", "atoms", "part")
 EXTENSIVE = ("ke", "pe", "etotal", "epair", "emol", "evdwl", "erotate")
 STYLES = {"one": ["step", "temp", "epair", "emol", "etotal", "press"]}
 
@@ -122,6 +122,12 @@ class Thermo:
             return float(modify.get_compute("thermo_press").vector()[k])
         if word in ("cpu", "tpcpu", "spcpu"):
             return update.cpu_value(word)
+        if word == "cpuremain":
+            done = update.ntimestep - update.firststep
+            left = update.laststep - update.ntimestep
+            return update.cpu_value("cpu") * left / done if done > 0 else 0.0
+        if word == "part":
+            return 0.0          # one partition: dem2d has no -partition
         if word == "temp":
             return modify.get_compute("thermo_temp").scalar()
         if word == "press":
