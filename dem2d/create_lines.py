@@ -31,7 +31,6 @@ from mpi4py import MPI
 
 from .errors import DemError
 from .kernels import create_lines as kernel
-from .restart import _wrap
 
 
 def _number(word, what, kind=float):
@@ -193,7 +192,7 @@ def _existing(sim):
     atom, avec = sim.atom, sim.atom.avec
     n = atom.nlocal
     x = atom.x[:n].copy()
-    _wrap(sim.domain, x, np.zeros((n, 2), np.int64))
+    sim.domain.wrap_arrays(x, np.zeros((n, 2), np.int64))
     rows = np.column_stack([x, avec.property("theta", n), avec.property("length", n)])
     rows = np.concatenate(sim.world.allgather(rows)) if sim.nprocs > 1 else rows
     return rows[:, 0:2].copy(), rows[:, 2].copy(), rows[:, 3].copy()
@@ -226,7 +225,7 @@ def _add(sim, opts, x, theta, length):
     tags = maxtag + 1 + np.arange(n, dtype=np.int64)
     xw = x.copy()
     image = np.zeros((n, 2), np.int64)
-    _wrap(dom, xw, image)
+    dom.wrap_arrays(xw, image)
     xo = dom.owner_coords(xw)
     mine = np.all((xo >= comm.sublo) & (xo < comm.subhi), axis=1)
     idx = np.flatnonzero(mine)
