@@ -87,26 +87,34 @@ thermo 0
     sim = scene.sim
     atom, pair = sim.atom, sim.force.pair
     b = int(np.flatnonzero(atom.tag[:atom.nlocal] == 2)[0])
-    s = np.linspace(0.0, 1.0, 801)
-    xb = -4.0 + 8.0 * s
-    q = np.stack([xb, 0.85 + 0.05 * np.sin(math.pi * s), 0.12 * (xb + 1.0) / 3.0], axis=1)
-    energy, force = [], []
-    for qk in q:
-        atom.x[b] = qk[:2]
-        atom.avec.theta[atom.line[b]] = qk[2]
-        atom.f[:atom.nall] = 0.0
-        atom.torque[:atom.nall] = 0.0
-        pair.compute(True)
-        energy.append(pair.eng_vdwl)
-        force.append([atom.f[b, 0], atom.f[b, 1], atom.torque[b]])
-    energy, force = np.array(energy), np.array(force)
+
+    def sample(npts):
+        s = np.linspace(0.0, 1.0, npts)
+        xb = -4.0 + 8.0 * s
+        q = np.stack([xb, 0.85 + 0.05 * np.sin(math.pi * s), 0.12 * (xb + 1.0) / 3.0],
+                     axis=1)
+        energy, force = [], []
+        for qk in q:
+            atom.x[b] = qk[:2]
+            atom.avec.theta[atom.line[b]] = qk[2]
+            atom.f[:atom.nall] = 0.0
+            atom.torque[:atom.nall] = 0.0
+            pair.compute(True)
+            energy.append(pair.eng_vdwl)
+            force.append([atom.f[b, 0], atom.f[b, 1], atom.torque[b]])
+        return q, np.array(energy), np.array(force)
+
+    q, energy, force = sample(801)
     assert energy.min() > 0 and np.all(np.abs(force).max(axis=0) > 0)
     # work: U(s_k+1) - U(s_k) = -1/2 (Q_k + Q_k+1) . dq (trapezoid, O(ds^2))
     work = -0.5 * np.sum((force[1:] + force[:-1]) * np.diff(q, axis=0), axis=1)
-    assert np.abs(np.diff(energy) - work).max() < 1e-4 * energy.max()
-    # continuity: the largest step-to-step change is a small part of the range
+    assert np.abs(np.diff(energy) - work).max() < 1e-4 * energy.max()   # ~1e-5
+    # continuity: the largest step-to-step change halves with the step (a jump
+    # would not); measured 1.9% of the range at 801 points, 3.4% at 401
     jump = np.abs(np.diff(force, axis=0)).max(axis=0) / np.ptp(force, axis=0)
-    assert jump.max() < 0.02, jump
+    _, _, coarse = sample(401)
+    jump_coarse = np.abs(np.diff(coarse, axis=0)).max(axis=0) / np.ptp(coarse, axis=0)
+    assert np.all(jump / jump_coarse < 0.6) and jump.max() < 0.03, (jump, jump_coarse)
 
 
 @pytest.mark.parametrize("model", ["hooke", "hooke/history"])

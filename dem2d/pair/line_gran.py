@@ -90,6 +90,13 @@ class PairLineGran(Pair):
         cut[0, :] = cut[:, 0] = 0.0
         return cut
 
+    def segment_cutoff(self):
+        """Rods whose segments are R_ij apart or more do not touch (the
+        neighbor list also prunes by segment distance, rotation-aware)."""
+        cut = self.rsum.copy()
+        cut[0, :] = cut[:, 0] = 0.0
+        return cut
+
     def _report_contact_time(self):
         """t_c of the stiffest type pair, with the lightest rods of each type.
 
