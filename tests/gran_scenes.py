@@ -18,6 +18,7 @@ HEAD = """units lj
 dimension 2
 atom_style line
 boundary {boundary}
+{before_read}
 read_data {data}
 """
 
@@ -36,10 +37,11 @@ def rods_data(path, box, x, theta, length, v=None, omega=None, density=1.0,
 class Scene:
     """A Simulation fed line by line; thermo output kept in ``screen``."""
 
-    def __init__(self, data, body, boundary="f f p"):
+    def __init__(self, data, body, boundary="f f p", before_read=""):
         self.screen = io.StringIO()
         self.sim = Simulation(world=MPI.COMM_SELF, screen=self.screen, logname=None)
-        self.lines(HEAD.format(boundary=boundary, data=data) + body)
+        self.lines(HEAD.format(boundary=boundary, data=data, before_read=before_read)
+                   + body)
 
     def lines(self, text):
         for line in text.strip().splitlines():

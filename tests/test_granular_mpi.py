@@ -11,9 +11,9 @@ import pytest
 
 from lammps_ref import mpirun_path
 from scenes import ROOT
-from gran_scenes import rods_data
+from gran_scenes import Scene, rods_data
 
-pytestmark = pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+needs_mpirun = pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
 
 SCRIPT = """units lj
 dimension 2
@@ -34,9 +34,7 @@ run 500
 """
 
 
-@pytest.fixture(scope="module")
-def layer(tmp_path_factory):
-    work = tmp_path_factory.mktemp("granmpi")
+def write_layer(path):
     rng = np.random.default_rng(11)
     # two rows of rods sliding right on a frictional floor, the upper row
     # riding on the lower one (static friction: the tangential springs carry
@@ -50,8 +48,14 @@ def layer(tmp_path_factory):
     v = np.column_stack([8.0 + rng.uniform(-0.02, 0.02, ix.size),
                          np.zeros(ix.size)])
     omega = rng.uniform(-0.2, 0.2, ix.size)
-    rods_data(work / "data.layer", (0.0, nx * dx, -1.0, 30.0), x, theta, length, v=v,
+    rods_data(path, (0.0, nx * dx, -1.0, 30.0), x, theta, length, v=v,
               omega=omega)
+
+
+@pytest.fixture(scope="module")
+def layer(tmp_path_factory):
+    work = tmp_path_factory.mktemp("granmpi")
+    write_layer(work / "data.layer")
     (work / "in.layer").write_text(SCRIPT)
     out = {}
     for n in (1, 2, 3):
@@ -67,6 +71,7 @@ def layer(tmp_path_factory):
     return out
 
 
+@needs_mpirun
 @pytest.mark.parametrize("nprocs", [2, 3])
 def test_same_positions_with_history_on_1_2_3_ranks(layer, nprocs):
     ref, stats1 = layer[1]
@@ -78,3 +83,19 @@ def test_same_positions_with_history_on_1_2_3_ranks(layer, nprocs):
     assert np.abs(ref[:, 3] - got[:, 3]).max() < 1e-9
     # rods crossed rank boundaries while sliding (nonzero tangential history)
     assert stats["arrived_pair"] >= 3 and stats["arrived_wall"] >= 3, stats
+
+
+def test_newton_off_keeps_history_on_both_sides(tmp_path):
+    """With newton off a pair with a ghost is computed by both rods, so a pair
+    that becomes one across the periodic edge needs the history on both:
+    same trajectory as newton on."""
+    write_layer(tmp_path / "data.layer")
+    body = SCRIPT.split("read_data data.layer\n")[1].replace("run 500", "")
+    result = {}
+    for newton in ("on", "off"):
+        scene = Scene(str(tmp_path / "data.layer"), "", boundary="p f p",
+                      before_read=f"newton {newton}")
+        scene.lines(body)
+        scene.run(500)
+        result[newton] = scene.by_tag("x")
+    assert np.abs(result["on"] - result["off"]).max() < 1e-10      # ~1e-14

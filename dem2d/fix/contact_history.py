@@ -11,6 +11,11 @@ The store has two forms, and converts lazily between them:
   (the ``Atom.extra`` protocol) and what survives a neighbor-list rebuild
   (partners are looked up by tag).
 
+With ``newton off`` a pair with a ghost is computed on both sides, so a pair
+of two owned rods also leaves a mirror copy (term k <-> k+2, displacement
+negated) in the larger-tag rod's rows, ready if the pair becomes one with a
+ghost (as LAMMPS's fix NEIGH_HISTORY does without newton).
+
 Any ``Atom.extra`` call (copy, pack, unpack) first converts to rows; the pair
 style calls ``prepare()`` before each force computation, which converts back
 onto the current list when the list was rebuilt or rows were touched.
@@ -43,6 +48,8 @@ class FixContactHistory(Fix):
         self.nent = 0
         self.owner = np.zeros(0, np.int64)
         self.ptag = np.zeros(0, np.int64)
+        self.otag = np.zeros(0, np.int64)
+        self.mirror = np.zeros(0, np.int64)
         self.hdisp = np.zeros((0, 2))
         self.hact = np.zeros(0, np.int8)
         self.grow_arrays(sim.atom.nmax)
@@ -79,6 +86,14 @@ class FixContactHistory(Fix):
         self.partner[:] = -1
         self.owner = np.repeat(np.arange(n, dtype=np.int64), nb.numneigh[:n])
         self.ptag = atom.tag[nb.neigh[:nent]].astype(np.int64)
+        self.otag = atom.tag[self.owner].astype(np.int64)
+        # newton off computes a pair with a ghost on both sides: owned pairs
+        # then keep a mirror copy with the partner too (LAMMPS does the same)
+        if self.sim.force.newton_pair:
+            self.mirror = np.full(nent, -1, np.int64)
+        else:
+            j = nb.neigh[:nent].astype(np.int64)
+            self.mirror = np.where(j < n, j, -1)
         self.nent = nent
         self.state = "neigh"
         self.built_for = nb.ncalls
@@ -86,13 +101,13 @@ class FixContactHistory(Fix):
     def _to_rows(self):
         if self.state != "neigh":
             return
-        count = kernel.count_active(self.hact, self.owner, self.nent,
+        count = kernel.count_active(self.hact, self.owner, self.mirror, self.nent,
                                     self.partner.shape[0])
         need = int(count.max()) if len(count) else 0
         self._grow_columns(need)
         self.partner[:] = -1
-        kernel.to_rows(self.hdisp, self.hact, self.owner, self.ptag, self.nent,
-                       self.partner, self.term, self.disp)
+        kernel.to_rows(self.hdisp, self.hact, self.owner, self.ptag, self.mirror,
+                       self.otag, self.nent, self.partner, self.term, self.disp)
         self.state = "atom"
 
     def _grow_columns(self, need):

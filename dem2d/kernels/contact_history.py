@@ -10,19 +10,27 @@ from numba import njit
 
 
 @njit(cache=True, error_model="numpy")
-def count_active(hact, owner, nent, nrod):
-    """Number of touching terms per owner rod."""
+def count_active(hact, owner, mirror, nent, nrod):
+    """Number of touching terms per rod: its own, and (newton off) the mirror
+    copies it keeps of pairs computed by an owned partner (mirror[m] >= 0)."""
     count = np.zeros(nrod, np.int64)
     for m in range(nent):
         for k in range(4):
             if hact[4 * m + k]:
                 count[owner[m]] += 1
+                if mirror[m] >= 0:
+                    count[mirror[m]] += 1
     return count
 
 
 @njit(cache=True, error_model="numpy")
-def to_rows(hdisp, hact, owner, ptag, nent, partner, term, disp):
-    """Write every touching term into its owner's rows (rows must be empty)."""
+def to_rows(hdisp, hact, owner, ptag, mirror, otag, nent, partner, term, disp):
+    """Write every touching term into its owner's rows (rows must be empty).
+
+    With ``mirror[m] >= 0`` (newton off, owned partner) the partner also keeps
+    the term as seen from its side (term k <-> k+2 mod 4, displacement
+    negated), so the history is there if the pair later becomes a pair with a
+    ghost, which newton off computes on both sides."""
     fill = np.zeros(partner.shape[0], np.int64)
     for m in range(nent):
         i = owner[m]
@@ -35,6 +43,14 @@ def to_rows(hdisp, hact, owner, ptag, nent, partner, term, disp):
                 disp[i, s, 0] = hdisp[h, 0]
                 disp[i, s, 1] = hdisp[h, 1]
                 fill[i] = s + 1
+                j = mirror[m]
+                if j >= 0:
+                    s = fill[j]
+                    partner[j, s] = otag[m]
+                    term[j, s] = (k + 2) % 4
+                    disp[j, s, 0] = -hdisp[h, 0]
+                    disp[j, s, 1] = -hdisp[h, 1]
+                    fill[j] = s + 1
 
 
 @njit(cache=True, error_model="numpy")
