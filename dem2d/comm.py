@@ -16,6 +16,11 @@ Every swap remembers its periodic image offset ``pbc`` (integers); the
 Cartesian shift (n_x Lx + n_y xy, n_y Ly) and, with ``fix deform remap v``, the
 velocity shift (h_rate . n) are recomputed from the current box at each
 forward_comm, so a deforming box needs no re-borders for them to be right.
+
+Cuts between subdomains are per-dimension arrays of split fractions
+(``splits[d]``, P_d + 1 increasing values from 0 to 1, LAMMPS's xsplit/ysplit),
+uniform unless ``balance``/``fix balance`` moved them; ``migrate`` then sends
+every rod straight to its owner (all-to-all), however far the cuts moved.
 """
 
 import math
@@ -48,6 +53,7 @@ class Comm:
         self.ghost_velocity = False
         self.cutghostuser = 0.0
         self.procgrid = None
+        self.splits = None
         self.swaps = []
         self.cutghost = 0.0
 
@@ -120,20 +126,94 @@ class Comm:
                                            reorder=False)
         self.myloc = list(self.cart.Get_coords(self.cart.Get_rank()))
         self.procneigh = [self.cart.Shift(d, 1) for d in range(2)]
+        self.rankgrid = np.array([[self.cart.Get_cart_rank([i, j])
+                                   for j in range(self.procgrid[1])]
+                                  for i in range(self.procgrid[0])], np.int64)
+        self.splits = [self.uniform_split(d) for d in range(2)]
         self.set_subdomain()
         self.sim.message(f"  {self.procgrid[0]} by {self.procgrid[1]} by 1 MPI "
                          "processor grid")
 
-    def set_subdomain(self):
+    def uniform_split(self, d):
+        p = self.procgrid[d]
+        return np.arange(p + 1) / p
+
+    def set_splits(self, splits):
+        """New cut fractions (one array per dimension); subdomains follow.
+        Owned rods must then be moved with ``migrate``."""
+        for d in range(2):
+            s = np.asarray(splits[d], float)
+            if (len(s) != self.procgrid[d] + 1 or s[0] != 0.0 or s[-1] != 1.0
+                    or np.any(np.diff(s) <= 0)):
+                raise DemError("Invalid sub-domain splits")
+            self.splits[d] = s.copy()
+        self.set_subdomain()
+
+    def cut_bounds(self, d):
+        """Sub-domain boundaries along d in owner coordinates (P_d + 1 values)."""
         dom = self.sim.domain
-        lo, prd = dom.boxlo, dom.prd
-        loc, grid = np.array(self.myloc), np.array(self.procgrid)
+        s = self.splits[d]
         if dom.triclinic:
-            self.sublo = loc / grid
-            self.subhi = np.where(loc + 1 == grid, 1.0, (loc + 1) / grid)
+            return s.copy()
+        b = dom.boxlo[d] + dom.prd[d] * s
+        b[0], b[-1] = dom.boxlo[d], dom.boxhi[d]
+        return b
+
+    def set_subdomain(self):
+        if self.splits is None:
             return
-        self.sublo = lo + prd * loc / grid
-        self.subhi = np.where(loc + 1 == grid, dom.boxhi, lo + prd * (loc + 1) / grid)
+        lo, hi = np.empty(2), np.empty(2)
+        for d in range(2):
+            b = self.cut_bounds(d)
+            lo[d], hi[d] = b[self.myloc[d]], b[self.myloc[d] + 1]
+        self.sublo, self.subhi = lo, hi
+
+    def min_width(self, d):
+        """Thinnest subdomain along d, in owner coordinates (for the ghost hops)."""
+        return float(np.diff(self.cut_bounds(d)).min())
+
+    def owner_ranks(self, x):
+        """Rank that owns each centre x (n, 2) under the current cuts; centres
+        outside the box in a non-periodic dimension go to the edge rank."""
+        xo = self.sim.domain.owner_coords(x)
+        loc = []
+        for d in range(2):
+            b = self.cut_bounds(d)
+            i = np.searchsorted(b[1:-1], xo[:, d], side="right")
+            loc.append(i)
+        return self.rankgrid[loc[0], loc[1]]
+
+    # ---- migrate (all-to-all) ------------------------------------------------
+    def migrate(self):
+        """Send every owned rod straight to the rank whose subdomain holds its
+        centre (one all-to-all), e.g. after the cuts moved.  Clears ghosts."""
+        atom, avec = self.sim.atom, self.sim.atom.avec
+        atom.nghost = 0
+        avec.clear_bonus()
+        self.swaps = []
+        if self.nprocs == 1:
+            return 0
+        n = atom.nlocal
+        dest = self.owner_ranks(atom.x[:n])
+        me = self.cart.Get_rank()
+        leave = dest != me
+        idx = np.flatnonzero(leave)
+        idx = idx[np.argsort(dest[idx], kind="stable")]
+        buf = np.ascontiguousarray(avec.pack_exchange(idx), dtype=float)
+        width = buf.shape[1]
+        if len(idx):
+            avec.copy(np.flatnonzero(~leave))
+        scount = np.bincount(dest[idx], minlength=self.nprocs).astype(np.int64)
+        rcount = np.empty_like(scount)
+        self.cart.Alltoall(scount, rcount)
+        sdispl = np.concatenate([[0], np.cumsum(scount)[:-1]])
+        rdispl = np.concatenate([[0], np.cumsum(rcount)[:-1]])
+        rbuf = np.empty((int(rcount.sum()), width))
+        self.cart.Alltoallv([buf, scount * width, sdispl * width, MPI.DOUBLE],
+                            [rbuf, rcount * width, rdispl * width, MPI.DOUBLE])
+        if len(rbuf):
+            avec.unpack_exchange(rbuf)
+        return int(self.world.allreduce(len(idx)))
 
     # ---- exchange ------------------------------------------------------------
     def exchange(self):
@@ -181,7 +261,8 @@ class Comm:
         cuts = self.ghost_cutoffs()
         for d in range(2):
             c = cuts[d]
-            width = self.subhi[d] - self.sublo[d]
+            # the same number of hops on every rank: the thinnest slab decides
+            width = self.min_width(d)
             need = int(math.ceil(c / width)) if c > 0 else 0
             if not dom.periodicity[d]:
                 need = min(need, self.procgrid[d] - 1)
@@ -215,8 +296,9 @@ class Comm:
                     nrecv = atom.nall - first
                     self.swaps.append(Swap(dest, src, sel, pbc, first, nrecv))
                     new.append(np.arange(first, first + nrecv))
-                # next hop forwards what arrived from the opposite side
-                cand_lo, cand_hi = new[1], new[0]
+                # next hop forwards what arrived from the opposite side:
+                # down what came from above (new[0]), up what came from below
+                cand_lo, cand_hi = new[0], new[1]
 
     def forward_comm(self):
         """Refresh ghost x, theta (and v, omega if ghost velocities are on)."""

@@ -12,6 +12,7 @@ from .region import region_command
 from .restart import read_restart, restart_command, write_restart_command
 from .write_data import write_data
 from .create_lines import create_lines
+from .balance import balance_command
 from .registry import register
 from .update import run_command
 from .velocity import velocity_command
@@ -181,6 +182,7 @@ TABLE = {
     "read_restart": read_restart,
     "write_data": write_data,
     "create_lines": create_lines,
+    "balance": balance_command,
 }
 
 for _name, _fn in TABLE.items():

@@ -48,6 +48,7 @@ class Verlet:
             restart.before_setup()
         if restart is None or not restart.setup_neighbors():
             sim.domain.pbc()
+            sim.modify.call("setup_pre_exchange")      # fix balance
             sim.comm.exchange()
             sim.comm.borders()
             sim.neighbor.build()
@@ -111,6 +112,7 @@ class Verlet:
             if neighbor.decide():
                 timer.stamp("Neigh")
                 domain.pbc()
+                modify.call("pre_exchange")            # fix balance
                 comm.exchange()
                 if atom.sort_due(step):
                     atom.sort()

@@ -7,8 +7,8 @@ list per hook so the step loop only calls fixes that asked.
 from .errors import DemError
 from .registry import lookup
 
-HOOKS = ("initial_integrate", "post_integrate", "pre_force", "post_force",
-         "final_integrate", "end_of_step")
+HOOKS = ("initial_integrate", "post_integrate", "pre_exchange", "pre_force",
+         "post_force", "final_integrate", "end_of_step", "setup_pre_exchange")
 
 
 class Fix:

@@ -5,7 +5,8 @@ Format ``dem2d restart`` version 1, self-describing:
 * root attributes: ``format``, ``version``, ``units``, ``dimension``, box
   (``boxlo``, ``boxhi``, ``zlo``, ``zhi``), ``boundary``, ``ntimestep``,
   ``atime``, ``atimestep``, ``dt``, ``ntypes``, ``natoms``, ``nprocs`` and
-  ``procgrid`` of the writer, ``groups`` (JSON list of names, mask bit k =
+  ``procgrid`` of the writer and its cut fractions ``xsplit``/``ysplit``
+  (restored when read on the same grid), ``groups`` (JSON list of names, mask bit k =
   name k), ``newton_pair``, ``comm_vel``, ``comm_cutoff``, ``pair_style``
   (JSON ``[style, args...]``) and ``pair_coeffs`` (JSON list of the
   ``pair_coeff`` argument lists, replayed on reading), ``complete`` (written
@@ -202,6 +203,8 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     a["natoms"] = int(sum(counts))
     a["nprocs"] = sim.nprocs
     a["procgrid"] = np.array(comm.procgrid)
+    a["xsplit"] = np.asarray(comm.splits[0], float)
+    a["ysplit"] = np.asarray(comm.splits[1], float)
     a["groups"] = _json_attr(sim.group.names)
     a["newton_pair"] = int(force.newton_pair)
     a["comm_vel"] = int(comm.ghost_velocity)
@@ -463,6 +466,9 @@ def _read_header(path):
             head["boxlo"] = np.array(a["boxlo"], float)
             head["boxhi"] = np.array(a["boxhi"], float)
             head["procgrid"] = [int(p) for p in a["procgrid"]]
+            if "xsplit" in a:
+                head["splits"] = [np.array(a["xsplit"], float),
+                                  np.array(a["ysplit"], float)]
             head["rank_counts"] = fh["atoms/rank_counts"][()].astype(np.int64)
             for key in ("boundary", "groups", "pair_style", "pair_coeffs"):
                 head[key] = json.loads(a[key])
@@ -565,6 +571,8 @@ def read_restart(sim, args):
     sim.comm.ghost_velocity = bool(head["comm_vel"])
     sim.comm.cutghostuser = float(head["comm_cutoff"])
     exact = head["nprocs"] == sim.nprocs and head["procgrid"] == list(sim.comm.procgrid)
+    if exact and head.get("splits") is not None:
+        sim.comm.set_splits(head["splits"])     # the writer's balanced cuts
     # ---- per-rod state
     local, err = None, None
     try:
