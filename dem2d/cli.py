@@ -16,7 +16,7 @@ ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
 USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
              [-screen FILE|none] [-echo none|screen|log|both] [-h]
-With no script, dem2d runs its default scene (a granular-free line/lj rod gas)."""
+With no script, dem2d runs its default scene: 3000 frictional rods poured into a box."""
 
 
 def parse_args(argv):
@@ -60,9 +60,13 @@ def parse_args(argv):
 
 
 def default_scene():
-    from importlib.resources import files
-    base = files("dem2d.inputs")
-    return str(base / "in.rods"), [("datafile", [str(base / "data.rods")])]
+    """The packaged pour: 3000 frictional rods poured into a box (inputs/in.pour)."""
+    try:
+        from importlib.resources import files
+        return str(files("dem2d.inputs") / "in.pour"), []
+    except ModuleNotFoundError:       # a source checkout: inputs/ beside dem2d/
+        here = os.path.dirname(os.path.abspath(__file__))
+        return os.path.join(here, "..", "inputs", "in.pour"), []
 
 
 def main(argv=None):
@@ -104,7 +108,7 @@ def main(argv=None):
         where = sim.input.where() if sim is not None else None
         loc = f" ({where[0]}:{where[1]})" if where else ""
         return _fail(sim, f"ERROR: internal error: {type(exc).__name__}: {exc}{loc}",
-                     None, False)
+                     None, None)
 
 
 def _fail(sim, line, command, collective):
@@ -113,7 +117,8 @@ def _fail(sim, line, command, collective):
     A collective error (raised identically on all ranks) is printed by rank 0
     and all ranks exit cleanly once a non-blocking barrier shows they all got
     here.  If some rank does not arrive within a few seconds (the error was
-    raised on this rank only), the job is aborted.
+    raised on this rank only), the job is aborted.  ``collective=None`` (an
+    internal error: unknown) prints on rank 0, or on any rank left waiting.
     """
     from mpi4py import MPI
     world = MPI.COMM_WORLD
@@ -126,7 +131,7 @@ def _fail(sim, line, command, collective):
         if sim is not None and sim.logfile is not None:
             sim.logfile.write(text + "\n")
 
-    if world.Get_rank() == 0 or not collective:
+    if world.Get_rank() == 0 or collective is False:
         report()
         printed = True
     if sim is not None:

@@ -239,7 +239,9 @@ class Comm:
                 continue
             lo_proc, hi_proc = self.procneigh[d]
             received = [self._sendrecv(buf, lo_proc, hi_proc, 10 + d)]
-            if self.procgrid[d] > 2:
+            # both directions, unless both neighbours are the same rank
+            # (periodic, 2 ranks); with a fixed boundary one side is PROC_NULL
+            if lo_proc != hi_proc:
                 received.append(self._sendrecv(buf, hi_proc, lo_proc, 20 + d))
             for rbuf in received:
                 if rbuf is None or not len(rbuf):

@@ -37,7 +37,12 @@ def velocity_command(sim, args):
         for d, word in enumerate(args[2:4]):
             if word == "NULL":
                 continue
-            value = _num(word, "velocity")
+            if word.startswith("v_"):       # equal- or atom-style variable
+                name = word[2:]
+                value = sim.variable.compute_atom(name)[sel] \
+                    if sim.variable.is_atom_style(name) else sim.variable.compute_equal(name)
+            else:
+                value = _num(word, "velocity")
             if opts["sum"] == "yes":
                 atom.v[:n][sel, d] += value
             else:

@@ -53,3 +53,23 @@ def test_bonus_invariant_after_exchange_and_borders(scene, nprocs):
     if nprocs > 1:
         migrated = int(proc.stdout.split("migrated=")[1].split()[0])
         assert migrated > 20     # rods really crossed rank boundaries
+
+
+@pytest.mark.parametrize("nprocs", [2, 3])
+def test_fixed_boundaries_rods_cross_rank_cuts_both_ways(tmp_path, nprocs):
+    """With boundary f the edge ranks have no neighbour on one side; rods must
+    still migrate in both directions across every cut (none lost)."""
+    rods = jittered_rods(20, 12, 5.0, 0.3, seed=4)
+    write_scene(str(tmp_path / "data.rods"), rods, temperature=0.0)
+    text = LJ_SCRIPT.format(data="data.rods", dt=0.002, thermo=100, dump_every=400,
+                            dump=f"f{nprocs}.dump", steps=400)
+    text = text.replace("boundary p p p", "boundary f f p").replace(
+        "fix 2 all enforce2d",
+        "fix 2 all enforce2d\nvariable vx atom 1.5*(1-2*(x>60))\n"
+        "velocity all set v_vx 0 0 units box")
+    results = {}
+    for n in (1, nprocs):
+        run_dem2d(text.replace(f"f{nprocs}.dump", f"f{n}.dump"), str(tmp_path), nprocs=n)
+        results[n] = read_dump(str(tmp_path / f"f{n}.dump"))[400]["data"]
+    assert len(results[1]) == len(results[nprocs]) == 240
+    assert np.abs(results[1][:, 1:3] - results[nprocs][:, 1:3]).max() <= 1e-10
