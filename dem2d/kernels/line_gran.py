@@ -53,24 +53,38 @@ def _crossing(a, b):
         ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0))
 
 
+@njit(cache=True, error_model="numpy")
+def rod_ends(x, line, blen, btheta, nall):
+    """(end1x, end1y, end2x, end2y, half length) of every rod, owned and ghost."""
+    ends = np.empty((nall, 5))
+    for i in range(nall):
+        b = line[i]
+        h = 0.5 * blen[b]
+        c = math.cos(btheta[b]) * h
+        s = math.sin(btheta[b]) * h
+        ends[i, 0] = x[i, 0] - c
+        ends[i, 1] = x[i, 1] - s
+        ends[i, 2] = x[i, 0] + c
+        ends[i, 3] = x[i, 1] + s
+        ends[i, 4] = h
+    return ends
+
+
 @njit(cache=True, error_model="numpy", inline="always")
-def _ends(x, line, blen, btheta, i, out):
-    b = line[i]
-    h = 0.5 * blen[b]
-    c = math.cos(btheta[b]) * h
-    s = math.sin(btheta[b]) * h
-    out[0, 0] = x[i, 0] - c
-    out[0, 1] = x[i, 1] - s
-    out[1, 0] = x[i, 0] + c
-    out[1, 1] = x[i, 1] + s
-    return h
+def _ends(ends, i, out):
+    out[0, 0] = ends[i, 0]
+    out[0, 1] = ends[i, 1]
+    out[1, 0] = ends[i, 2]
+    out[1, 1] = ends[i, 3]
+    return ends[i, 4]
 
 
 @njit(cache=True, error_model="numpy")
-def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
+def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
             history, update, dt, hdisp, hact, eflag, out, flags):
-    """Add contact forces and torques for every listed pair.
+    """Add contact forces and torques for every listed pair (``ends`` from
+    rod_ends).
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
     flags[0] = number of crossing pairs (touching segments), flags[1:3] = the
@@ -86,7 +100,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
     vxy = 0.0
     ncross = 0
     for i in range(nlocal):
-        hi = _ends(x, line, blen, btheta, i, a)
+        hi = _ends(ends, i, a)
         xi = x[i, 0]
         yi = x[i, 1]
         ri = rad[atype[i]]
@@ -99,14 +113,14 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, tag,
             yj = x[j, 1]
             dxc = xi - xj
             dyc = yi - yj
-            hj = 0.5 * blen[line[j]]
+            hj = ends[j, 4]
             reach = rsum + hi + hj
             if dxc * dxc + dyc * dyc >= reach * reach:
                 if history:
                     for k in range(4):
                         hact[4 * jj + k] = 0
                 continue
-            _ends(x, line, blen, btheta, j, b)
+            _ends(ends, j, b)
             crossed = _crossing(a, b)
             rsq = rsum * rsum
             mj = rmass[j]

@@ -143,8 +143,9 @@ class PairLineGran(Pair):
             hdisp, hact = self.empty_disp, self.empty_act
         # as LAMMPS: the setup force computation does not advance history
         update = sim.update.ntimestep != sim.update.firststep
-        kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque, atom.line,
-                       avec.length, avec.theta, atom.type, atom.rmass, atom.tag,
+        ends = kernel.rod_ends(atom.x, atom.line, avec.length, avec.theta, atom.nall)
+        kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque, ends,
+                       atom.type, atom.rmass, atom.tag,
                        atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
                        bool(sim.force.newton_pair), self.rad, self.mflag, self.coef,
                        bool(self.history), bool(update), float(sim.update.dt),
