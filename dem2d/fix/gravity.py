@@ -10,6 +10,7 @@ gravitational energy is not part of ``pe``; the fix's scalar (``f_ID``) is
 import numpy as np
 
 from ..errors import DemError
+from ..kernels import body_forces
 from ..modify import Fix
 from ..registry import register
 
@@ -48,13 +49,9 @@ class FixGravity(Fix):
 
     def post_force(self):
         atom = self.sim.atom
-        n = atom.nlocal
-        sel = (atom.mask[:n] & self.groupbit) != 0
         acc = self._acc()
-        if sel.all():
-            atom.f[:n] += atom.rmass[:n, None] * acc
-        else:
-            atom.f[:n][sel] += atom.rmass[:n][sel, None] * acc
+        body_forces.gravity(atom.f, atom.rmass, atom.mask, np.int64(self.groupbit),
+                            atom.nlocal, float(acc[0]), float(acc[1]))
 
     def scalar(self):
         sim = self.sim

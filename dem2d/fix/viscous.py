@@ -10,6 +10,7 @@ rotation; dem2d's extension ``angular gamma_r`` adds the torque
 import numpy as np
 
 from ..errors import DemError
+from ..kernels import body_forces
 from ..modify import Fix
 from ..registry import register
 
@@ -47,12 +48,9 @@ class FixViscous(Fix):
 
     def post_force(self):
         atom = self.sim.atom
-        n = atom.nlocal
-        sel = np.flatnonzero(atom.mask[:n] & self.groupbit)
-        g = self.ratio[atom.type[sel]]
-        atom.f[sel] -= (self.gamma * g)[:, None] * atom.v[sel]
-        if self.gamma_r > 0.0:
-            atom.torque[sel] -= self.gamma_r * g * atom.omega[sel]
+        body_forces.viscous(atom.f, atom.torque, atom.v, atom.omega, atom.type,
+                            atom.mask, np.int64(self.groupbit), atom.nlocal,
+                            float(self.gamma), float(self.gamma_r), self.ratio)
 
 
 def _num(word, what):

@@ -30,9 +30,20 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             continue
         bl = line[i]
         h = 0.5 * blen[bl]
+        r = rad[atype[i]]
+        # rods whose centre is farther than h + r from both walls cannot touch
+        near = False
+        for w in range(2):
+            sign = 1.0 if w == 0 else -1.0
+            if has[w] and sign * (x[i, dim] - walls[w]) < h + r:
+                near = True
+        if not near:
+            if history:
+                for k in range(8):
+                    hist[i, k] = 0.0
+            continue
         c = math.cos(btheta[bl]) * h
         s = math.sin(btheta[bl]) * h
-        r = rad[atype[i]]
         sqrt_reff = math.sqrt(r)
         for w in range(2):
             if not has[w]:
