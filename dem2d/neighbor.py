@@ -193,6 +193,11 @@ class Neighbor:
             self.numneigh = np.zeros(atom.nmax, np.int64)
             self.firstneigh = np.zeros(atom.nmax, np.int64)
         x = atom.x[:nall]
+        if self.cutneighmax <= 0.0:          # no pair style: nothing to list
+            self.numneigh[:n] = 0
+            self.firstneigh[:n] = 0
+            self.nneigh = 0
+            return
         if nall:
             lo = x.min(axis=0) - 1e-9
             span = x.max(axis=0) - lo + 1e-9

@@ -39,3 +39,26 @@ def test_energy_every_step_or_only_at_output_gives_same_trajectory(tmp_path):
     assert np.abs(a[:, 1:] - b[:, 1:]).max() <= 1e-10 * max(np.abs(a[:, 1:]).max(), 1)
     # and the rods did move
     assert np.abs(a[:, 3:5]).max() > 0.1
+
+
+def test_free_rods_without_pair_style_move_ballistically(tmp_path):
+    """No pair style: no neighbor work, rods fly straight and spin freely."""
+    write_scene(str(tmp_path / "data.rods"), jittered_rods(6, 6, 5.0, 0.3, seed=2),
+                temperature=0.8, seed=3)
+    text = """units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data data.rods
+neighbor 0.3 bin
+fix 1 all nve/line
+timestep 0.01
+dump 1 all custom 100 free.dump id xu yu vx vy omegaz
+dump_modify 1 sort id format float %.17g
+run 100
+"""
+    run_dem2d(text, str(tmp_path))
+    d = read_dump(str(tmp_path / "free.dump"))
+    a, b = d[0]["data"], d[100]["data"]
+    np.testing.assert_allclose(b[:, 1:3], a[:, 1:3] + 1.0 * a[:, 3:5], atol=1e-12)
+    np.testing.assert_array_equal(b[:, 3:6], a[:, 3:6])
