@@ -24,7 +24,8 @@ Measured:
   energy may only go down).  E = translational + rotational kinetic energy +
   pe.  For the bodies the rotational part is sum L_z^2 / (2 I) from the
   angular momenta (LAMMPS's ``compute erotate/asphere`` does not accept
-  bodies).
+  bodies).  In full mode the LAMMPS elastic gas is also run at dt/4 (same
+  simulated time) to show whether its energy gain is a timestep artefact.
 
     python benchmarks/headtohead_granular.py [--quick] [--steps N] [--reps R]
 
@@ -247,6 +248,19 @@ def main():
                 rows.append([label, prog, f"{tot[-1] / tot[0]:.6g}",
                              f"{np.max(tot) / tot[0]:.6g}", f"{kin[-1] / kin[0]:.6g}",
                              fmt(rise, 2)])
+        if not quick:
+            # is LAMMPS's gain a timestep artefact? the elastic gas again at dt/4
+            # over the same simulated time
+            text = lammps_script(data_body, 0.0, 0.0, 0.0, dt / 4, 4 * esteps, 4 * thermo,
+                                 inertia)
+            run = common.run_prog("lammps", text, work.sub("energy_lammps_dt4"),
+                                  nprocs=nproc_e)
+            s, kin, tot = energy_series(run)
+            series[("elastic", "lammps dt/4")] = (s / 4, kin / kin[0], tot / tot[0])
+            rise = float(np.max(np.diff(tot)) / tot[0]) if len(tot) > 1 else None
+            rows.append(["elastic, dt/4", "lammps", f"{tot[-1] / tot[0]:.6g}",
+                         f"{np.max(tot) / tot[0]:.6g}", f"{kin[-1] / kin[0]:.6g}",
+                         fmt(rise, 2)])
         t_end = esteps * dt
         rep.table(["gas", "program", "E(end)/E(0)", "max E(t)/E(0)",
                    "E_kin(end)/E_kin(0)", "largest rise between outputs / E(0)"], rows,
@@ -259,10 +273,14 @@ def main():
         plt = common.pyplot()
         fig, axes = plt.subplots(1, len(cases), figsize=(5 * len(cases), 3.8), squeeze=False)
         for ax, (label, _, _) in zip(axes[0], cases):
-            for prog, style in (("dem2d", "-"), ("lammps", "--")):
+            names = {"dem2d": "dem2d line/gran/hooke",
+                     "lammps": "LAMMPS body/rounded/polygon",
+                     "lammps dt/4": "LAMMPS body/rounded/polygon, dt/4"}
+            for prog, style in (("dem2d", "-"), ("lammps", "--"), ("lammps dt/4", ":")):
+                if (label, prog) not in series:
+                    continue
                 s, _, tot = series[(label, prog)]
-                ax.plot(s * dt, tot, style, label="dem2d line/gran/hooke" if prog == "dem2d"
-                        else "LAMMPS body/rounded/polygon")
+                ax.plot(s * dt, tot, style, label=names[prog])
             ax.set_xlabel("time")
             ax.set_ylabel("E(t) / E(0)")
             ax.set_title(f"{n} rods, {label}, no driving")

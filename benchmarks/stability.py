@@ -348,7 +348,7 @@ def ratio_cell(c, ref):
 
 def lj_drift(rep, work, quick, programs):
     n = 100
-    steps = 2000 if quick else 100000
+    steps = 1000 if quick else 100000
     d = work.sub("lj_drift")
     data = os.path.join(d, "data")
     scene_from(data, rodgen.random_rods(n, 5.0, 0.3, thickness=1.0, seed=21), 0.5, seed=22)
@@ -437,7 +437,7 @@ def lj_aspect(rep, work, quick, programs):
 
 
 def lj_dense(rep, work, quick, programs):
-    gaps = [0.1, -0.2] if quick else [1.0, 0.3, 0.1, 0.02, -0.1, -0.2]
+    gaps = [-0.2] if quick else [1.0, 0.3, 0.1, 0.02, -0.1, -0.2]
     steps = 300 if quick else 10000
     rows = []
     for gap in gaps:
@@ -501,7 +501,7 @@ def lj_overlap(rep, work, quick, programs):
     scene_from(data, rods, 0.5, seed=32)
     e1, e2 = rodgen.rod_endpoints(rods["x"], rods["theta"], rods["length"])
     ncross0 = count_crossings(e1, e2, (side, side))
-    for prog in programs:
+    for prog in (["dem2d"] if quick else programs):
         dump = os.path.join(d, f"dump.{prog}")
         c = Case(prog, script(data, lj_pair(), 0.001, steps, thermo=1, dump=dump),
                  work.sub(f"lj_overlap/random/{prog}"), dump=dump, timeout=SHORT)
