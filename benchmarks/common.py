@@ -21,6 +21,7 @@ import os
 import platform
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -131,8 +132,10 @@ def _run_watched(cmd, workdir, env, stall, timeout, log):
     out_path = os.path.join(workdir, "stdout.watch")
     err_path = os.path.join(workdir, "stderr.watch")
     with open(out_path, "w") as fo, open(err_path, "w") as fe:
+        # own process group: the PyPI ``lmp`` is a Python wrapper that starts the
+        # real binary, and mpirun starts ranks; a kill must reach all of them
         p = subprocess.Popen(cmd, cwd=workdir, stdout=fo, stderr=fe, env=env,
-                             text=True)
+                             text=True, start_new_session=True)
         t0 = last_change = time.monotonic()
         sizes = None
         killed = None
@@ -143,12 +146,15 @@ def _run_watched(cmd, workdir, env, stall, timeout, log):
                         for f in (out_path, err_path, log))
             if cur != sizes:
                 sizes, last_change = cur, now
-            if now - last_change > stall:
+            if stall and now - last_change > stall:
                 killed = f"no new output for {stall:g} s"
             elif timeout and now - t0 > timeout:
                 killed = f"the {timeout:g} s timeout"
             if killed:
-                p.kill()
+                try:
+                    os.killpg(p.pid, signal.SIGKILL)
+                except ProcessLookupError:
+                    pass
                 p.wait()
                 break
     with open(out_path, errors="replace") as fh:
@@ -156,29 +162,17 @@ def _run_watched(cmd, workdir, env, stall, timeout, log):
     with open(err_path, errors="replace") as fh:
         err = fh.read()
     if killed:
-        t = TimedOut.__new__(TimedOut)
+        t = TimedOut()
         t.args, t.returncode, t.stdout = cmd, -9, out
         t.stderr = err + f"\n[killed: {killed}]"
-        t.timeout = stall
+        t.timeout = stall or timeout
         t.reason = killed
         return t
     return _Done(cmd, p.returncode, out, err)
 
 
 class TimedOut:
-    """Stands in for a CompletedProcess when the run was killed at its timeout."""
-
-    def __init__(self, cmd, exc):
-        def text(b):
-            if b is None:
-                return ""
-            return b.decode(errors="replace") if isinstance(b, bytes) else b
-        self.args = cmd
-        self.returncode = -9
-        self.stdout = text(exc.stdout)
-        self.stderr = text(exc.stderr) + f"\n[killed after the {exc.timeout:g} s timeout]"
-        self.timeout = exc.timeout
-        self.reason = f"the {exc.timeout:g} s timeout"
+    """Stands in for a CompletedProcess when the run was killed (hang or timeout)."""
 
 
 class Run:
@@ -232,15 +226,12 @@ def run_prog(prog, script, workdir, nprocs=1, name=None, env=None, timeout=None,
         cmd = [mpirun_path(), "-np", str(int(nprocs))] + cmd
     cmd += ["-in", name, "-log", log, *args]
     t0 = time.perf_counter()
-    if stall:
+    if stall or timeout:
         proc = _run_watched(cmd, workdir, base_env(dict(env or {}, PYTHONUNBUFFERED="1")),
                             stall, timeout, log)
     else:
-        try:
-            proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True,
-                                  env=base_env(env), timeout=timeout)
-        except subprocess.TimeoutExpired as exc:
-            proc = TimedOut(cmd, exc)
+        proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True,
+                              env=base_env(env))
     wall = time.perf_counter() - t0
     run = Run(proc, wall, log)
     run.timed_out = isinstance(proc, TimedOut)

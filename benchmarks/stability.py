@@ -819,7 +819,7 @@ def main():
     args = common.parse_args(__doc__.split("\n")[0], extra_args)
     global STALL
     if args.quick:
-        STALL = 20.0
+        STALL = 12.0
     only = ALL if not args.only else [s.strip() for s in args.only.split(",")]
     bad = [s for s in only if s not in ALL]
     if bad:
