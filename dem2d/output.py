@@ -193,7 +193,10 @@ class Thermo:
         if now == before or self.lost == "ignore":
             return
         if self.lost == "error":
-            raise DemError(f"Lost atoms: original {before} current {now}")
+            hint = ""
+            if any(getattr(f, "style", "") == "wall/gran" for f in sim.modify.fixes.values()):
+                hint = " (rods left the box, e.g. through a wall: reduce the timestep)"
+            raise DemError(f"Lost atoms: original {before} current {now}{hint}")
         sim.warning(f"Lost atoms: original {before} current {now}")
 
 

@@ -110,13 +110,18 @@ class FixWallGran(Fix):
         atom = sim.atom
         avec = atom.avec
         hist = self.hist if self.history else self.no_hist
-        self.ewall = kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque,
+        self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque,
                                     atom.line, avec.length, avec.theta, atom.type,
                                     atom.rmass, atom.mask, np.int64(self.groupbit),
                                     atom.nlocal, self.rad, np.int64(self.dim),
                                     self.walls, self.has, self.mflag, self.coef,
                                     bool(self.history), bool(update),
                                     float(sim.update.dt), hist)
+        if deep >= 0:
+            raise DemError(f"Rod {int(atom.tag[deep])} is more than half its thickness "
+                           f"into wall {self.id} at step {sim.update.ntimestep}: it is "
+                           "going through the wall (reduce the timestep or raise Kn)",
+                           collective=False)
 
     def scalar(self):
         return float(self.sim.world.allreduce(self.ewall))

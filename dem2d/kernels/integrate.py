@@ -7,6 +7,22 @@ from numba import njit
 INERTIA = 1.0 / 12.0   # I = m l^2 / 12 for a thin rod
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def wrap_angle(theta):
+    """Map theta into (-pi, pi].  One turn is one subtraction, exactly as
+    LAMMPS's loop; a huge angle (a blown-up run) costs one step, not a loop
+    of 1e10 iterations."""
+    if theta > math.pi:
+        theta -= 2.0 * math.pi
+        if theta > math.pi:
+            theta -= 2.0 * math.pi * math.ceil((theta - math.pi) / (2.0 * math.pi))
+    elif theta <= -math.pi:
+        theta += 2.0 * math.pi
+        if theta <= -math.pi:
+            theta -= 2.0 * math.pi * math.ceil((theta - math.pi) / (2.0 * math.pi))
+    return theta
+
+
 @njit(cache=True, error_model="numpy")
 def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
                      groupbit, nlocal, dtv, dtf):
@@ -23,12 +39,7 @@ def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
             length = blen[b]
             dtirotate = dtfrotate / (length * length * rmass[i])
             omega[i] += dtirotate * torque[i]
-            theta = btheta[b] + dtv * omega[i]
-            while theta <= -math.pi:
-                theta += 2.0 * math.pi
-            while theta > math.pi:
-                theta -= 2.0 * math.pi
-            btheta[b] = theta
+            btheta[b] = wrap_angle(btheta[b] + dtv * omega[i])
 
 
 @njit(cache=True, error_model="numpy")

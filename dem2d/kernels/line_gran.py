@@ -87,8 +87,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     rod_ends).
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
-    flags[0] = number of crossing pairs (touching segments), flags[1:3] = the
-    tags of the first one (its forces are skipped; the caller stops the run).
+    flags[0] = number of crossing pairs (touching segments, or overlapping by
+    more than half the contact distance: rods passing through each other),
+    flags[1:3] = the tags of the first one (its forces are skipped; the
+    caller stops the run).
     """
     kn = coef[0]
     a = np.empty((2, 2))
@@ -185,7 +187,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     if history:
                         hact[h] = 0
                     continue
-                if d2 == 0.0:
+                # an overlap beyond half the contact distance means the rods
+                # are passing through each other (closing too fast for dt):
+                # report it like a crossing instead of letting them tunnel
+                if d2 < 0.25 * rsq:
                     crossed = True
                     break
                 d = math.sqrt(d2)

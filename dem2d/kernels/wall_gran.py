@@ -22,9 +22,14 @@ from .gran_contact import dissipative, elastic
 def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             groupbit, nlocal, rad, dim, walls, has, model, coef, history, update,
             dt, hist):
-    """Add wall forces to rods in the group; returns the elastic energy."""
+    """Add wall forces to rods in the group.
+
+    Returns (elastic energy, tag of the first rod end that is more than half
+    its thickness into a wall, or -1): such a rod is going through the wall.
+    """
     kn = coef[0]
     energy = 0.0
+    deep = -1
     for i in range(nlocal):
         if not (mask[i] & groupbit) or line[i] < 0:
             continue
@@ -60,6 +65,8 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                         hist[i, k] = 0.0
                         hist[i, k + 1] = 0.0
                     continue
+                if delta > 0.5 * r and deep < 0:
+                    deep = i
                 nx = sign if dim == 0 else 0.0
                 ny = sign if dim == 1 else 0.0
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
@@ -85,4 +92,4 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 f[i, 0] += fx
                 f[i, 1] += fy
                 torque[i] += (cx - x[i, 0]) * fy - (cy - x[i, 1]) * fx
-    return energy
+    return energy, deep
