@@ -35,7 +35,7 @@ def test_parallel_rods_closing_too_fast_stop_instead_of_tunnelling(tmp_path):
     data = rods_data(tmp_path / "d", (0, 40, 0, 40), [(20, 18.5), (20, 21.5)], 0.0,
                      5.0, v=[(0, 100), (0, -100)])
     scene = Scene(data, GRAN.format(dt=TC / 50), boundary="p p p")
-    with pytest.raises(DemError, match="overlap by more than half"):
+    with pytest.raises(DemError, match="overlap by more than 3/4"):
         scene.run(200)
 
 
@@ -55,5 +55,5 @@ def test_rod_hitting_a_wall_too_fast_stops_with_an_error(tmp_path):
     body = GRAN.format(dt=TC / 50) + \
         "fix 2 all wall/gran hooke 1.0e4 NULL 0.0 NULL 0.0 0 yplane 20 NULL\n"
     scene = Scene(data, body)
-    with pytest.raises(DemError, match="into wall 2"):
+    with pytest.raises(DemError, match="past the plane of wall 2"):
         scene.run(400)

@@ -118,8 +118,8 @@ class FixWallGran(Fix):
                                     bool(self.history), bool(update),
                                     float(sim.update.dt), hist)
         if deep >= 0:
-            raise DemError(f"Rod {int(atom.tag[deep])} is more than half its thickness "
-                           f"into wall {self.id} at step {sim.update.ntimestep}: it is "
+            raise DemError(f"Rod {int(atom.tag[deep])} has an end past the plane of "
+                           f"wall {self.id} at step {sim.update.ntimestep}: it is "
                            "going through the wall (reduce the timestep or raise Kn)",
                            collective=False)
 

@@ -79,6 +79,9 @@ def _ends(ends, i, out):
     return ends[i, 4]
 
 
+DEEP = 0.25   # vertex-segment distance below DEEP * contact distance: tunnelling
+
+
 @njit(cache=True, error_model="numpy")
 def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
@@ -88,7 +91,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
     flags[0] = number of crossing pairs (touching segments, or overlapping by
-    more than half the contact distance: rods passing through each other),
+    more than 3/4 of the contact distance: rods passing through each other),
     flags[1:3] = the tags of the first one (its forces are skipped; the
     caller stops the run).
     """
@@ -187,10 +190,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     if history:
                         hact[h] = 0
                     continue
-                # an overlap beyond half the contact distance means the rods
+                # an overlap beyond 3/4 of the contact distance means the rods
                 # are passing through each other (closing too fast for dt):
                 # report it like a crossing instead of letting them tunnel
-                if d2 < 0.25 * rsq:
+                if d2 < DEEP * DEEP * rsq:
                     crossed = True
                     break
                 d = math.sqrt(d2)

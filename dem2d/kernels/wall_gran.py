@@ -24,8 +24,8 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             dt, hist):
     """Add wall forces to rods in the group.
 
-    Returns (elastic energy, tag of the first rod end that is more than half
-    its thickness into a wall, or -1): such a rod is going through the wall.
+    Returns (elastic energy, index of the first rod whose end disc centre is
+    past the wall plane, or -1): such a rod is going through the wall.
     """
     kn = coef[0]
     energy = 0.0
@@ -65,7 +65,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                         hist[i, k] = 0.0
                         hist[i, k + 1] = 0.0
                     continue
-                if delta > 0.5 * r and deep < 0:
+                if delta > r and deep < 0:
                     deep = i
                 nx = sign if dim == 0 else 0.0
                 ny = sign if dim == 1 else 0.0

@@ -153,7 +153,7 @@ class PairLineGran(Pair):
         if self.flags[0]:
             raise DemError(f"Crossing rods at step {sim.update.ntimestep}: "
                            f"{int(self.flags[0])} pair(s) of segments intersect or "
-                           "overlap by more than half the contact distance, "
+                           "overlap by more than 3/4 of the contact distance, "
                            f"first rods {int(self.flags[1])} and {int(self.flags[2])} "
                            "(rods tunnelled through each other: reduce the timestep "
                            "or raise Kn)", collective=False)
