@@ -53,6 +53,8 @@ class Verlet:
             sim.comm.borders()
             sim.neighbor.build()
         self.force_compute(update.ntimestep, setup=True)
+        if hasattr(sim.force.pair, "report_overlaps"):
+            sim.force.pair.report_overlaps()
         sim.modify.setup()
         if restart is not None:
             restart.finish()

@@ -57,3 +57,14 @@ def test_rod_hitting_a_wall_too_fast_stops_with_an_error(tmp_path):
     scene = Scene(data, body)
     with pytest.raises(DemError, match="past the plane of wall 2"):
         scene.run(400)
+
+
+def test_initial_overlaps_are_reported_with_count_and_largest(tmp_path):
+    # rod 2 lies parallel on rod 1, 0.6 apart: 4 end-segment terms, 40% of R = 1
+    data = rods_data(tmp_path / "d", (0, 40, 0, 40), [(20, 20), (20, 20.6), (5, 5)],
+                     0.0, 5.0)
+    scene = Scene(data, GRAN.format(dt=TC / 50), boundary="p p p")
+    scene.run(0)
+    text = scene.screen.getvalue()
+    assert "4 overlapping contacts at setup, largest overlap 40%" in text
+    assert "WARNING: Initial overlaps up to 40%" in text

@@ -89,7 +89,9 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     """Add contact forces and torques for every listed pair (``ends`` from
     rod_ends).
 
-    out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag);
+    out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag),
+    out[4] = number of touching vertex-segment terms, out[5] = the largest
+    overlap as a fraction of the contact distance;
     flags[0] = number of crossing pairs (touching segments, or overlapping by
     more than 3/4 of the contact distance: rods passing through each other),
     flags[1:3] = the tags of the first one (its forces are skipped; the
@@ -100,6 +102,8 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
     evdwl = 0.0
+    noverlap = 0
+    maxover = 0.0
     vxx = 0.0
     vyy = 0.0
     vxy = 0.0
@@ -202,6 +206,9 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 ny = dy / d
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
                 epair += phi
+                noverlap += 1
+                if delta / rsum > maxover:
+                    maxover = delta / rsum
                 w = 1.0 - 0.5 * vvsum / phi
                 if w < 0.0:
                     w = 0.0
@@ -259,4 +266,6 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     out[1] = vxx
     out[2] = vyy
     out[3] = vxy
+    out[4] = noverlap
+    out[5] = maxover
     flags[0] = ncross

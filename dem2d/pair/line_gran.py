@@ -39,7 +39,7 @@ class PairLineGran(Pair):
             FixContactHistory.uninstall(sim)
         n = self.ntypes + 1
         self.thickness = np.zeros(n)
-        self.out = np.zeros(4)
+        self.out = np.zeros(6)
         self.flags = np.zeros(3, np.int64)
         self.empty_disp = np.zeros((0, 2))
         self.empty_act = np.zeros(0, np.int8)
@@ -89,6 +89,19 @@ class PairLineGran(Pair):
         cut = self.rsum + self.maxlen
         cut[0, :] = cut[:, 0] = 0.0
         return cut
+
+    def report_overlaps(self):
+        """At run setup: how many contacts overlap and by how much (initial
+        overlaps in a data file or a created scene show up here)."""
+        from mpi4py import MPI
+        sim = self.sim
+        n = int(sim.world.allreduce(int(self.out[4])))
+        worst = float(sim.world.allreduce(float(self.out[5]), op=MPI.MAX))
+        sim.message(f"  pair line/gran: {n} overlapping contacts at setup, largest "
+                    f"overlap {100 * worst:.3g}% of the contact distance")
+        if worst > 0.1:
+            sim.warning(f"Initial overlaps up to {100 * worst:.3g}% of the contact "
+                        "distance: rods will be pushed apart violently")
 
     def segment_cutoff(self):
         """Rods whose segments are R_ij apart or more do not touch (the
