@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
+from .tally import apply_pair
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -247,16 +248,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     for k in range(4):
                         hact[4 * jj + k] = 0
                 continue
-            f[i, 0] += fxp
-            f[i, 1] += fyp
-            torque[i] += tqi
-            scale = 1.0
-            if newton or j < nlocal:
-                f[j, 0] -= fxp
-                f[j, 1] -= fyp
-                torque[j] += tqj
-            else:
-                scale = 0.5
+            scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, tqj, newton, nlocal)
             if eflag:
                 evdwl += scale * epair
                 vxx += scale * dxc * fxp

@@ -22,6 +22,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .tally import apply_pair
+
 PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
 
 
@@ -138,16 +140,7 @@ def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
                         fyp += fy
                         tqi += oxa * fy - oya * fx
                         tqj += ox[b] * fy - oy[b] * fx
-            f[i, 0] += fxp
-            f[i, 1] += fyp
-            torque[i] += tqi
-            scale = 1.0
-            if newton or j < nlocal:
-                f[j, 0] -= fxp
-                f[j, 1] -= fyp
-                torque[j] -= tqj
-            else:
-                scale = 0.5
+            scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
             if eflag:
                 evdwl += scale * e_pair
                 vxx += scale * dxc * fxp

@@ -1,0 +1,21 @@
+"""Adding one pair's force and torque to both rods (Newton's third law)."""
+
+from numba import njit
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def apply_pair(f, torque, i, j, fx, fy, tq_i, tq_j, newton, nlocal):
+    """Force (fx, fy) on rod i, its opposite on rod j; torques tq_i, tq_j.
+
+    With newton off a ghost j gets nothing (its owner computes the pair too),
+    so the pair's energy and virial count half here: the returned weight.
+    """
+    f[i, 0] += fx
+    f[i, 1] += fy
+    torque[i] += tq_i
+    if newton or j < nlocal:
+        f[j, 0] -= fx
+        f[j, 1] -= fy
+        torque[j] += tq_j
+        return 1.0
+    return 0.5
