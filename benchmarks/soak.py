@@ -13,6 +13,17 @@ import numpy as np
 
 from common import Report, Workdir, parse_args, read_thermo, run_prog
 
+# the model and output, defined again after read_restart (as in LAMMPS)
+MODEL = """pair_style line/gran/hooke/history 1.0e4 NULL 50.0 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+fix 1 all nve/line
+fix 2 all gravity 1.0 vector 0 -1 0
+fix 3 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 xplane 0 {L}
+fix 4 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 yplane 0 {L}
+compute rot all erotate/asphere
+thermo_style custom step atoms ke c_rot pe
+thermo_modify norm no format float %.16g
+"""
 SCENE = """units lj
 dimension 2
 atom_style line
@@ -20,31 +31,11 @@ boundary f f p
 region box block 0 {L} 0 {L} -0.5 0.5
 create_box 1 box
 create_lines {n} type 1 length 5.0 thickness 1.0 density 1.0 region box seed 77
-pair_style line/gran/hooke/history 1.0e4 NULL 50.0 NULL 0.5 1
-pair_coeff * * 1.0 1.0
-fix 1 all nve/line
-fix 2 all gravity 1.0 vector 0 -1 0
-fix 3 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 xplane 0 {L}
-fix 4 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 yplane 0 {L}
-compute rot all erotate/asphere
-thermo_style custom step atoms ke c_rot pe
-thermo_modify norm no format float %.16g
-thermo {every}
+""" + MODEL + """thermo {every}
 timestep 0.0015
 """
 SEGMENT = "run {every}\nwrite_restart soak.{k}.h5\n"
-CHECK = """read_restart soak.{k}.h5
-pair_style line/gran/hooke/history 1.0e4 NULL 50.0 NULL 0.5 1
-pair_coeff * * 1.0 1.0
-fix 1 all nve/line
-fix 2 all gravity 1.0 vector 0 -1 0
-fix 3 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 xplane 0 {L}
-fix 4 all wall/gran hooke/history 1.0e4 NULL 50.0 NULL 0.5 1 yplane 0 {L}
-compute rot all erotate/asphere
-thermo_style custom step atoms ke c_rot pe
-thermo_modify norm no format float %.16g
-run 0
-"""
+CHECK = "read_restart soak.{k}.h5\n" + MODEL + "run 0\n"
 
 
 def main():
