@@ -3,8 +3,16 @@
 Frames are gathered to rank 0 and written with one write call each; a file
 name containing ``*`` gets one file per frame (the step replaces ``*``),
 written to a temporary name and renamed, so no reader sees half a frame file.
+
+A single file is appended to, one frame per write; a run killed in the middle
+of a write can leave a partial last frame.  ``dump_modify append yes`` (as in
+LAMMPS, the file is appended to rather than replaced) therefore first cuts the
+file after its last complete frame older than the current step: a run
+restarted from a checkpoint after a crash continues the dump as if it had
+never stopped (no partial frame, no frame written twice).
 """
 
+import mmap
 import os
 
 import numpy as np
@@ -39,6 +47,7 @@ class DumpCustom:
         self.format_int = "%d"
         self.format_line = None
         self.first = False
+        self.append = False
         self.fh = None
         self.last_step = None
         self.multifile = "*" in filename
@@ -74,7 +83,11 @@ class DumpCustom:
                 if val not in ("yes", "no"):
                     raise DemError("Illegal dump_modify first value")
                 self.first = val == "yes"
-            elif key in ("flush", "pad", "append", "delay"):
+            elif key == "append":
+                if val not in ("yes", "no"):
+                    raise DemError("Illegal dump_modify append value: use yes or no")
+                self.append = val == "yes"
+            elif key in ("flush", "pad", "delay"):
                 pass
             else:
                 raise DemError(f"Illegal dump_modify keyword {key}")
@@ -165,12 +178,24 @@ class DumpCustom:
             return
         try:
             if self.fh is None:
-                self.fh = open(self.filename, "w")
+                self.fh = self._open(step)
             self.fh.write(text)
             self.fh.flush()
         except OSError as exc:
             raise DemError(f"Cannot write dump file {self.filename}: {exc.strerror}",
                            collective=False)
+
+    def _open(self, step):
+        if not (self.append and os.path.exists(self.filename)):
+            return open(self.filename, "w")
+        size = os.path.getsize(self.filename)
+        keep = complete_frames_before(self.filename, step)
+        if keep < size:
+            os.truncate(self.filename, keep)
+            self.sim.message(f"  dump {self.id}: {self.filename} cut after its last "
+                             f"complete frame before step {step} ({size - keep} "
+                             "bytes removed)")
+        return open(self.filename, "a")
 
     def frame_text(self, step, data):
         dom = self.sim.domain
@@ -208,3 +233,38 @@ class DumpCustom:
         if self.fh is not None:
             self.fh.close()
             self.fh = None
+
+
+FRAME = b"ITEM: TIMESTEP\n"
+
+
+def complete_frames_before(path, step):
+    """Byte length of the leading complete frames of a LAMMPS text dump
+    (``dump custom`` or ``dump local``) whose timestep is below ``step``."""
+    with open(path, "rb") as fh:
+        if os.fstat(fh.fileno()).st_size == 0:
+            return 0
+        with mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as mm:
+            keep = 0
+            while mm.find(FRAME, keep) == keep:
+                nxt = mm.find(FRAME, keep + len(FRAME))
+                end = len(mm) if nxt < 0 else nxt
+                if not _complete(mm[keep:end], step):
+                    break
+                keep = end
+            return keep
+
+
+def _complete(frame, step):
+    """A frame of a timestep below ``step`` with all the rows its header counts."""
+    head = frame.split(b"\n", 12)
+    try:
+        if int(head[1]) >= step:
+            return False
+        k = next(i for i, ln in enumerate(head) if ln.startswith(b"ITEM: NUMBER OF"))
+        rows = int(head[k + 1])
+        last = next(i for i, ln in enumerate(head)
+                    if ln.startswith((b"ITEM: ATOMS", b"ITEM: ENTRIES")))
+    except (ValueError, IndexError, StopIteration):
+        return False
+    return frame.endswith(b"\n") and frame.count(b"\n") == last + 1 + rows

@@ -10,7 +10,9 @@ frame, ``*`` in FILE replaced by the step (without ``*``, ``_*`` goes before
 the extension); each frame is written to a temporary name and renamed, and the
 ``.pvd`` index beside it (FILE without ``*`` and extension, + ``.pvd``; time =
 simulation time) is rewritten the same way after every frame, so a run that
-stops at any point leaves a series ParaView opens.
+stops at any point leaves a series ParaView opens.  With
+``dump_modify append yes`` the entries of an existing ``.pvd`` before the
+current time are kept (a run restarted after a crash continues the series).
 
 ``vtkhdf``: one VTKHDF file (format 2.0, UnstructuredGrid with a ``Steps``
 group: VTK >= 9.3, ParaView >= 5.12), one time step appended per frame.  The
@@ -117,6 +119,8 @@ class DumpVTK(DumpRods):
             meshio.write(tmp, mesh, file_format="vtu")
             os.replace(tmp, path)
             rel = os.path.relpath(path, os.path.dirname(os.path.abspath(self.pvd)))
+            if self.append and not self.series:
+                self.series = [s for s in read_pvd(self.pvd) if s[0] < self.time()]
             self.series = [s for s in self.series if s[1] != rel]
             self.series.append((self.time(), rel))
             _replace_atomic(self.pvd, self.pvd_text())
@@ -130,6 +134,16 @@ class DumpVTK(DumpRods):
         return ('<?xml version="1.0"?>\n'
                 '<VTKFile type="Collection" version="0.1" byte_order="LittleEndian">\n'
                 f"  <Collection>\n{rows}  </Collection>\n</VTKFile>\n")
+
+
+def read_pvd(path):
+    """(time, file) entries of an existing .pvd (none if it is missing or unreadable)."""
+    import xml.etree.ElementTree as ET
+    try:
+        root = ET.parse(path).getroot()
+    except (OSError, ET.ParseError):
+        return []
+    return [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
 
 
 @register("dump", "vtkhdf")
@@ -146,6 +160,9 @@ class DumpVTKHDF(DumpRods):
         import h5py
         sim = self.sim
         self.last_step = sim.update.ntimestep
+        if self.append:
+            raise DemError("Dump vtkhdf does not support dump_modify append "
+                           "(it rewrites its file at the first frame)")
         points, cells = self.frame()
         if sim.me != 0:
             return
