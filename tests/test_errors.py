@@ -92,6 +92,7 @@ CASES = {
                                "outside the non-periodic box", "data.rods:14"),
     "data_unknown_section": (READ, GOOD_DATA + "\nBodies\n\n1 1\n", "Unknown section", "data.rods:"),
     "data_wrong_style_hint": (READ, GOOD_DATA.replace("Atoms # line", "Atoms # sphere"), "atom style sphere", "data.rods:11"),
+    "dump_disk_full": (PAIR + "fix 1 all nve/line\ndump d all custom 1 /dev/full id x y\nrun 2\n", GOOD_DATA, "Cannot write dump file /dev/full: No space left on device", "in.bad:10"),
 }
 
 
@@ -134,7 +135,7 @@ def test_bad_input_one_rank(tmp_path, name):
 
 
 MPI_CASES = ["unknown_command", "data_inconsistent_line", "divide_by_zero",
-             "pair_coeffs_missing", "data_duplicate_id", "include_loop"]
+             "pair_coeffs_missing", "data_duplicate_id", "include_loop", "dump_disk_full"]
 
 
 @pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")

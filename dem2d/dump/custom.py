@@ -182,6 +182,7 @@ class DumpCustom:
             self.fh.write(text)
             self.fh.flush()
         except OSError as exc:
+            self._discard()
             raise DemError(f"Cannot write dump file {self.filename}: {exc.strerror}",
                            collective=False)
 
@@ -228,6 +229,16 @@ class DumpCustom:
         except (TypeError, ValueError):
             raise DemError(f"Invalid dump_modify format '{fmt}'")
         return "".join(head) + "".join(r + "\n" for r in rows)
+
+    def _discard(self):
+        """Drop a handle whose buffer cannot be written (the error is reported
+        once; closing would try to flush it again)."""
+        fh, self.fh = self.fh, None
+        if fh is not None:
+            try:
+                fh.close()
+            except OSError:
+                pass
 
     def close(self):
         if self.fh is not None:
