@@ -302,6 +302,8 @@ def write_restart(sim, path):
     tmp = os.path.join(folder, f".{os.path.basename(path)}.tmp{os.getpid()}")
     fh, err = None, None
     if me == 0:
+        err = _space_check(path, folder, tables)
+    if me == 0 and err is None:
         try:
             fh = h5py.File(tmp, "w")
             _header(sim, fh, counts, neighbor_state, rotation)
@@ -331,7 +333,10 @@ def write_restart(sim, path):
             os.replace(tmp, path)
     except OSError as exc:
         if fh is not None:
-            fh.close()
+            try:
+                fh.close()
+            except (OSError, RuntimeError):
+                pass
         _remove(tmp)
         raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
                        collective=False)
@@ -379,6 +384,25 @@ def _remove(path):
         os.remove(path)
     except OSError:
         pass
+
+
+def _space_check(path, folder, tables):
+    """An error message when the folder cannot hold the file (checked before
+    writing: HDF5 handles a full disk badly, up to crashing the process)."""
+    need = 1 << 20
+    for table in tables:
+        rows = int(sum(table.counts))
+        for _, dt, trail in table.specs:
+            need += rows * np.dtype(dt).itemsize * int(np.prod(trail, dtype=np.int64))
+    try:
+        st = os.statvfs(folder)
+    except OSError as exc:
+        return f"Cannot write restart file {path}: {exc.strerror}"
+    free = st.f_bavail * st.f_frsize
+    if free < need:
+        return (f"Cannot write restart file {path}: not enough disk space "
+                f"({need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free)")
+    return None
 
 
 def _one_line(exc):

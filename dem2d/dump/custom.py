@@ -173,6 +173,8 @@ class DumpCustom:
                     fh.write(text)
                 os.replace(tmp, path)
             except OSError as exc:
+                if os.path.exists(tmp):
+                    os.remove(tmp)
                 raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                                collective=False)
             return

@@ -83,9 +83,20 @@ class DumpRods(DumpCustom):
 
 def _replace_atomic(path, text):
     tmp = f"{path}.tmp"
-    with open(tmp, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "w") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except OSError:
+        _remove(tmp)
+        raise
+
+
+def _remove(path):
+    try:
+        os.remove(path)
+    except OSError:
+        pass
 
 
 @register("dump", "vtk")
@@ -125,6 +136,7 @@ class DumpVTK(DumpRods):
             self.series.append((self.time(), rel))
             _replace_atomic(self.pvd, self.pvd_text())
         except OSError as exc:
+            _remove(tmp)
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
 
