@@ -32,6 +32,15 @@ class Thermo:
         self.format_float = None
         self.format_int = None
         self.format_line = None
+        self.temp_id = "thermo_temp"
+        self.press_id = "thermo_press"
+        self.link_press()
+
+    def link_press(self):
+        """thermo_press takes its kinetic part from thermo's temperature compute."""
+        comps = getattr(getattr(self.sim, "modify", None), "computes", {})
+        if "thermo_press" in comps:
+            comps["thermo_press"].temp_id = self.temp_id
 
     # ---- commands --------------------------------------------------------
     def set_style(self, args):
@@ -78,7 +87,22 @@ class Thermo:
                 else:
                     raise DemError("thermo_modify format N is not supported; "
                                    "use float, int or line")
-            elif key in ("temp", "press", "lost/bond", "line", "warn"):
+            elif key in ("temp", "press"):
+                comp = self.sim.modify.computes.get(val)
+                if comp is None:
+                    raise DemError(f"Could not find thermo_modify {key} ID {val}")
+                if key == "temp":
+                    if not hasattr(comp, "dof_compute"):
+                        raise DemError(f"Thermo_modify temperature ID {val} does not "
+                                       "compute temperature")
+                    self.temp_id = val
+                    self.link_press()
+                else:
+                    if getattr(comp, "style", "") != "pressure":
+                        raise DemError(f"Thermo_modify pressure ID {val} does not "
+                                       "compute pressure")
+                    self.press_id = val
+            elif key in ("lost/bond", "line", "warn"):
                 pass
             else:
                 raise DemError(f"Illegal thermo_modify keyword {key}")
@@ -119,7 +143,7 @@ class Thermo:
             return float((sim.domain.boxlo if word[1:] == "lo" else sim.domain.boxhi)[d])
         if word in ("pxx", "pyy", "pxy"):
             k = {"pxx": 0, "pyy": 1, "pxy": 3}[word]
-            return float(modify.get_compute("thermo_press").vector()[k])
+            return float(modify.get_compute(self.press_id).vector()[k])
         if word in ("cpu", "tpcpu", "spcpu"):
             return update.cpu_value(word)
         if word == "cpuremain":
@@ -129,11 +153,11 @@ class Thermo:
         if word == "part":
             return 0.0          # one partition: dem2d has no -partition
         if word == "temp":
-            return modify.get_compute("thermo_temp").scalar()
+            return modify.get_compute(self.temp_id).scalar()
         if word == "press":
-            return modify.get_compute("thermo_press").scalar()
+            return modify.get_compute(self.press_id).scalar()
         if word in ("ke", "pe", "etotal", "epair", "evdwl", "emol", "erotate"):
-            temp = modify.get_compute("thermo_temp")
+            temp = modify.get_compute(self.temp_id)
             value = 0.0
             if word in ("ke", "etotal"):
                 t = temp.scalar()
@@ -160,7 +184,10 @@ class Thermo:
             return sim.variable.compute_equal(name)
         obj = sim.modify.get_compute(name) if kind == "c_" else sim.modify.get_fix(name)
         value = obj.scalar() if idx is None else obj.vector()[idx - 1]
-        if getattr(obj, "extensive", False) and self.normflag:
+        ext = getattr(obj, "extensive", False)
+        if idx is not None:
+            ext = getattr(obj, "extvector", ext)
+        if ext and self.normflag:
             value /= max(sim.atom.natoms, 1)
         return float(value)
 
@@ -234,7 +261,7 @@ class Output:
             return
         modify = self.sim.modify
         modify.add_compute(["thermo_temp", "all", "temp"])
-        modify.add_compute(["thermo_press", "all", "pressure", "thermo_temp"])
+        modify.add_compute(["thermo_press", "all", "pressure", self.thermo.temp_id])
         modify.add_compute(["thermo_pe", "all", "pe"])
         modify.add_compute(["thermo_erotate", "all", "erotate/asphere"])
         self.defaults_made = True

@@ -200,3 +200,61 @@ def test_granular_ghost_halves_reach_owners(gran_scene):
         b = d[150]["data"]
         np.testing.assert_array_equal(a[:, 0], b[:, 0])
         assert np.abs(a[:, 1:] - b[:, 1:]).max() <= 1e-9 * np.abs(a[:, 1:]).max()
+
+
+# ---- compute temp/deform ------------------------------------------------------
+
+SHEAR_LJ = """units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data data.tilt
+pair_style line/lj 7.5
+pair_coeff * * 1.0 1.0 1.0 1.0 2.5
+neighbor 0.5 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/line
+fix 2 all deform 1 x erate 0.05 xy erate 0.2 remap v
+timestep 0.002
+compute T all temp/deform
+compute plain all temp
+compute P all pressure T
+compute sk all stress/atom T ke
+thermo_style custom step temp ke press pxx pxy c_T[1] c_T[2] c_T[4] c_P c_P[4] c_plain c_plain[1] xy lx
+thermo_modify temp T format float %.16g
+thermo 100
+dump 1 all custom 500 {dump} id x y vx vy c_sk[1] c_sk[2] c_sk[4]
+dump_modify 1 sort id format float %.17g
+run 500
+"""
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS not installed")
+def test_temp_deform_against_lammps(tmp_path):
+    """line/lj rods in a box stretched (x erate) and sheared (xy erate) with
+    remap v: temp/deform's temperature and KE tensor, compute pressure with it,
+    thermo_modify temp (thermo temp, ke, press and pxy follow it) and the
+    bias-free kinetic stress/atom agree with LAMMPS to round-off over 500
+    steps.  (Rod length 5.3: a length of exactly 5 has 5 or 6 sub-particles
+    depending on its last bit, which LAMMPS's triclinic read changes.)"""
+    rods = jittered_rods(8, 10, 5.3, 0.45, seed=3)
+    write_scene(str(tmp_path / "data.tilt"), rods, temperature=0.5, seed=2)
+    text = (tmp_path / "data.tilt").read_text()
+    (tmp_path / "data.tilt").write_text(text.replace("zlo zhi\n",
+                                                     "zlo zhi\n0 0 0 xy xz yz\n", 1))
+    run_lmp(SHEAR_LJ.format(dump="t.lmp"), str(tmp_path))
+    run_dem2d(SHEAR_LJ.format(dump="t.dem"), str(tmp_path))
+    tl = read_thermo(str(tmp_path / "log.lammps"))[-1]
+    td = read_thermo(str(tmp_path / "log.dem2d"))[-1]
+    assert list(tl) == list(td)
+    for key in tl:
+        a, b = np.asarray(tl[key], float), np.asarray(td[key], float)
+        assert np.abs(a - b).max() <= 1e-9 * max(np.abs(a).max(), 1e-300), key
+    # the box deformed; the rods started without the flow profile, so their
+    # velocities relative to the streaming velocity are much larger
+    assert td["Xy"][-1] == pytest.approx(0.2 * 500 * 0.002 * rods["box"][3])
+    assert np.all(td["Temp"] > 3 * td["c_plain"])
+    dl = read_dump(str(tmp_path / "t.lmp"))[500]["data"]
+    dd = read_dump(str(tmp_path / "t.dem"))[500]["data"]
+    assert np.abs(dl[:, 1:5] - dd[:, 1:5]).max() <= 1e-9
+    assert np.abs(dl[:, 5:] - dd[:, 5:]).max() <= 1e-9 * np.abs(dl[:, 5:]).max()
