@@ -7,5 +7,6 @@ from .fix import enforce2d, nve_line  # noqa: F401
 from .pair import line_lj  # noqa: F401
 from .pair import line_gran  # noqa: F401
 from .fix import deform, gravity, langevin, viscous, wall_gran  # noqa: F401
+from .fix import pour  # noqa: F401
 from .dump import vtk as dump_vtk  # noqa: F401
 from .compute import stress_atom, temp_deform  # noqa: F401

@@ -79,6 +79,11 @@ class PairLineGran(Pair):
         lengths = atom.avec.property("length", n)
         self.maxlen = float(sim.world.allreduce(float(lengths.max()) if n else 0.0,
                                                 op=MPI.MAX))
+        # rods a fix will insert (fix pour) count too, as LAMMPS's pair gran
+        # asks fix pour for its largest radius
+        for fix in sim.modify.fixes.values():
+            if hasattr(fix, "max_insert_length"):
+                self.maxlen = max(self.maxlen, fix.max_insert_length())
         self.rsum = self.rad[:, None] + self.rad[None, :]
         self.coef = self.model.coef
         self.mflag = np.int64(self.model.model)
