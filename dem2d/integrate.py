@@ -1,9 +1,9 @@
 """The run loop, in the step order of LAMMPS's src/verlet.cpp."""
 
-import numpy as np
 from mpi4py import MPI
 
 from .errors import DemError
+from .kernels.integrate import nonfinite_tag
 
 BIG_TAG = 2 ** 62
 
@@ -92,11 +92,11 @@ class Verlet:
 
     def check_finite(self, step):
         """Stop with the step and rod id when a force or torque is NaN or infinite."""
-        atom = self.sim.atom
-        n = atom.nlocal
-        ok = np.isfinite(atom.f[:n]).all(axis=1) & np.isfinite(atom.torque[:n])
-        bad = int(atom.tag[:n][~ok].min()) if not ok.all() else BIG_TAG
-        bad = self.sim.world.allreduce(bad, op=MPI.MIN)
+        sim = self.sim
+        atom = sim.atom
+        bad = int(nonfinite_tag(atom.f, atom.torque, atom.tag, atom.nlocal, BIG_TAG))
+        if sim.nprocs > 1:
+            bad = sim.world.allreduce(bad, op=MPI.MIN)
         if bad != BIG_TAG:
             raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
 

@@ -55,3 +55,15 @@ def nve_line_final(v, omega, f, torque, rmass, line, blen, mask, groupbit,
             length = blen[line[i]]
             dtirotate = dtfrotate / (length * length * rmass[i])
             omega[i] += dtirotate * torque[i]
+
+
+@njit(cache=True, error_model="numpy")
+def nonfinite_tag(f, torque, tag, n, none):
+    """Smallest tag of an owned rod with a NaN or infinite force or torque
+    (``none`` if there is none)."""
+    best = none
+    for i in range(n):
+        if not (math.isfinite(f[i, 0]) and math.isfinite(f[i, 1])
+                and math.isfinite(torque[i])) and tag[i] < best:
+            best = tag[i]
+    return best
