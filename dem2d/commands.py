@@ -4,6 +4,7 @@ Registered by LAMMPS keyword; the input reader looks them up by name.
 """
 
 from . import units as _units
+from .change_box import change_box
 from .create_box import create_box
 from .dump import dump_command, dump_modify, undump
 from .errors import DemError
@@ -96,27 +97,6 @@ def _uncompute(sim, args):
     sim.modify.delete_compute(args[0])
 
 
-def _change_box(sim, args):
-    """``change_box GROUP triclinic|ortho ...`` (dem2d: box shape switches only;
-    use fix deform to change bounds or tilt)."""
-    sim.require_box("Change_box")
-    if len(args) < 2:
-        raise DemError("Illegal change_box command")
-    sim.group.find(args[0])
-    dom = sim.domain
-    for word in args[1:]:
-        if word == "triclinic":
-            dom.triclinic = True
-        elif word == "ortho":
-            if dom.xy != 0.0:
-                raise DemError("Cannot change box to orthogonal when tilt is non-zero")
-            dom.triclinic = False
-        else:
-            raise DemError(f"change_box keyword {word} is not supported by dem2d "
-                           "(use triclinic or ortho; fix deform changes the box)")
-    sim.comm.set_subdomain()
-
-
 def _info(sim, args):
     atom = sim.atom
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
@@ -176,7 +156,7 @@ TABLE = {
     "run": run_command,
     "info": _info,
     "timer": _timer,
-    "change_box": _change_box,
+    "change_box": change_box,
     "write_restart": write_restart_command,
     "restart": restart_command,
     "read_restart": read_restart,

@@ -710,6 +710,7 @@ class RestartPending:
         self.sim = sim
         self.head = head
         self.exact = exact
+        self.keep_forces = True
         self.tag = local["atoms/tag"].astype(np.int64)
         self.f = local["atoms/f"]
         self.torque = local["atoms/torque"]
@@ -752,6 +753,12 @@ class RestartPending:
                     sim.warning(f"Restart file has per-atom state of fix {fid} "
                                 f"({self.extras[fid][0]}) but no such fix is defined")
 
+    def geometry_changed(self):
+        """change_box moved the box or the rods: the written neighbor lists and
+        forces no longer apply (fix and pair state still do)."""
+        self.exact = False
+        self.keep_forces = False
+
     def before_setup(self):
         """Give per-rod fix state to the fixes that carry it (before migration)."""
         self._apply_extras(warn=True)
@@ -774,7 +781,8 @@ class RestartPending:
               and nbh.get("settings") == neighbor_settings(sim)
               and n == len(self.tag) and np.array_equal(atom.tag[:n], self.tag)
               and np.array_equal(sim.domain.boxlo, self.head["boxlo"])
-              and np.array_equal(sim.domain.boxhi, self.head["boxhi"]))
+              and np.array_equal(sim.domain.boxhi, self.head["boxhi"])
+              and sim.domain.xy == float(self.head.get("xy", 0.0)))
         if not sim.world.allreduce(int(ok), op=MPI.MIN):
             return False
         x_now = atom.x[:n].copy()
@@ -797,7 +805,7 @@ class RestartPending:
             return
         atom = sim.atom
         pos = atom.map_tags(self.tag)
-        keep = pos >= 0
+        keep = (pos >= 0) & self.keep_forces
         atom.f[pos[keep]] = self.f[keep]
         atom.torque[pos[keep]] = self.torque[keep]
         self._apply_extras(warn=False)

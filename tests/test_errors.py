@@ -155,3 +155,26 @@ def test_bad_command_line_option(tmp_path):
     proc = run(["-bogus"], tmp_path)
     assert proc.returncode != 0
     assert proc.stderr.count("ERROR") == 1 and "Invalid command-line argument" in proc.stderr
+
+
+# change_box (read_data on line 5, change_box on line 6)
+FIXED_READ = READ.replace("boundary p p p", "boundary f f p")
+CHANGE_BOX_CASES = {
+    "change_box_tilt_ortho": (READ + "change_box all xy final 1\n", GOOD_DATA, "Cannot change box tilt factors for orthogonal box", "in.bad:6"),
+    "change_box_lost_rods": (FIXED_READ + "change_box all x final 0 8 units box\n", GOOD_DATA, "Lost atoms via change_box: original 2 current 1", "in.bad:6"),
+    "change_box_volume_first": (READ + "change_box all y volume\n", GOOD_DATA, "Change_box volume used incorrectly", "in.bad:6"),
+    "change_box_z": (READ + "change_box all z final 0 1\n", GOOD_DATA, "Cannot change_box in z dimension", "in.bad:6"),
+    "change_box_ortho_tilted": (READ + "change_box all triclinic xy final 1 ortho\n", GOOD_DATA, "Cannot change box to orthogonal when tilt is non-zero", "in.bad:6"),
+    "change_box_zero_length": (READ + "change_box all x final 5 5\n", GOOD_DATA, "box length <= 0", "in.bad:6"),
+    "stress_atom_bad_keyword": (READ + "compute s all stress/atom NULL kinetic\n", GOOD_DATA, "Illegal compute stress/atom keyword kinetic", "in.bad:6"),
+    "stress_atom_no_temp": (PAIR + "compute s all stress/atom T\nfix 1 all nve/line\nrun 0\n", GOOD_DATA, "Could not find compute stress/atom temperature compute ID T", "in.bad:10"),
+    "temp_deform_args": (READ + "compute t all temp/deform extra\n", GOOD_DATA, "Illegal compute temp/deform command", "in.bad:6"),
+    "thermo_modify_temp_unknown": (READ + "thermo_modify temp nope\n", GOOD_DATA, "Could not find thermo_modify temp ID nope", "in.bad:6"),
+}
+CASES.update(CHANGE_BOX_CASES)
+
+
+@pytest.mark.parametrize("name", sorted(CHANGE_BOX_CASES))
+def test_change_box_and_stress_errors(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)
