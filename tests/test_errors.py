@@ -93,6 +93,14 @@ CASES = {
     "data_unknown_section": (READ, GOOD_DATA + "\nBodies\n\n1 1\n", "Unknown section", "data.rods:"),
     "data_wrong_style_hint": (READ, GOOD_DATA.replace("Atoms # line", "Atoms # sphere"), "atom style sphere", "data.rods:11"),
     "dump_disk_full": (PAIR + "fix 1 all nve/line\ndump d all custom 1 /dev/full id x y\nrun 2\n", GOOD_DATA, "Cannot write dump file /dev/full: No space left on device", "in.bad:10"),
+    "contact_local_bad_keyword": (READ + "compute c all contact/local id1 force\n", GOOD_DATA, "Invalid keyword force in compute contact/local", "in.bad:6"),
+    "contact_local_no_keyword": (READ + "compute c all contact/local\n", GOOD_DATA, "Illegal compute contact/local command: no keywords", "in.bad:6"),
+    "contact_local_needs_gran": (PAIR + "compute c all contact/local fn\nfix 1 all nve/line\nrun 1\n", GOOD_DATA, "requires a line/gran pair style", "in.bad:10"),
+    "dump_local_not_local": (READ + "compute k all ke\ndump d all local 1 d.txt c_k\n", GOOD_DATA, "Dump local compute k does not compute local info", "in.bad:7"),
+    "dump_local_no_compute": (READ + "dump d all local 1 d.txt c_nope\n", GOOD_DATA, "Could not find dump local compute ID nope", "in.bad:6"),
+    "dump_local_bad_field": (READ + "compute c all contact/local fn\ndump d all local 1 d.txt c_c fx\n", GOOD_DATA, "Invalid attribute fx in dump local", "in.bad:7"),
+    "dump_local_out_of_range": (READ + "compute c all contact/local id1 fn\ndump d all local 1 d.txt c_c[3]\n", GOOD_DATA, "vector is accessed out-of-range", "in.bad:7"),
+    "dump_vtk_local_not_local": (READ + "compute k all ke\ndump d all vtk/local 1 d.vtu c_k\n", GOOD_DATA, "Dump vtk/local compute k does not compute local info", "in.bad:7"),
 }
 
 
@@ -155,6 +163,48 @@ def test_bad_command_line_option(tmp_path):
     proc = run(["-bogus"], tmp_path)
     assert proc.returncode != 0
     assert proc.stderr.count("ERROR") == 1 and "Invalid command-line argument" in proc.stderr
+
+
+# fix pour (lines 5-11: box, regions, a granular pair style, gravity; fix pour on 12)
+POUR_HEAD = HEAD.replace("boundary p p p", "boundary p f p") + """region box block 0 20 0 20 -0.5 0.5
+create_box 1 box
+region feed block 0 20 10 20 -0.5 0.5
+region out block 0 20 10 20 -0.5 0.5 side out
+region high block 0 20 10 30 -0.5 0.5
+pair_style line/gran/hooke 1000 NULL 1 NULL 0 0
+pair_coeff * * 1 1
+"""
+GRAVITY = "fix g all gravity 1.0 vector 0 -1 0\n"
+POUR = "fix p all pour {n} 1 5 region {region} length one {length} {extra}\n"
+
+
+def pour_case(n=10, region="feed", length=2.0, extra="", gravity=GRAVITY, tail=""):
+    return POUR_HEAD + gravity + POUR.format(n=n, region=region, length=length,
+                                             extra=extra) + tail
+
+
+CASES.update({
+    "pour_n_zero": (pour_case(n=0), None, "Illegal fix pour command: N must be > 0", "in.bad:13"),
+    "pour_no_region": (POUR_HEAD + GRAVITY + "fix p all pour 10 1 5 length one 2\n", None, "Must specify a region in fix pour", "in.bad:13"),
+    "pour_region_unknown": (pour_case(region="nope"), None, "Fix pour region ID nope does not exist", "in.bad:13"),
+    "pour_region_side_out": (pour_case(region="out"), None, "Fix pour region must be a block with side in", "in.bad:13"),
+    "pour_region_outside_box": (pour_case(region="high"), None, "Insertion region extends outside simulation box", "in.bad:13"),
+    "pour_length_zero": (pour_case(length=0), None, "Illegal fix pour length: must be > 0", "in.bad:13"),
+    "pour_length_range_negative": (pour_case(extra="length range -1 2"), None, "Illegal fix pour length: must be > 0", "in.bad:13"),
+    "pour_no_gravity": (pour_case(gravity="print nogravity\n"), None, "No fix gravity defined for fix pour", "in.bad:13"),
+    "pour_gravity_sideways": (pour_case(gravity="fix g all gravity 1.0 vector 1 0 0\n"), None, "Gravity must point in -y", "in.bad:13"),
+    "pour_vol_fraction_above_1": (pour_case(extra="vol 1.5 50"), None, "fraction must be in (0, 1]", "in.bad:13"),
+    "pour_vol_fraction_zero": (pour_case(extra="vol 0 50"), None, "fraction must be in (0, 1]", "in.bad:13"),
+    "pour_poly_fractions": (pour_case(extra="length poly 2 1.0 0.5 2.0 0.4"), None, "fractions do not sum to 1.0", "in.bad:13"),
+    "pour_count_zero": (pour_case(extra="vol 0.0001 50", tail="fix 1 all nve/line\nrun 1\n"), None, "Fix pour insertion count per timestep is 0", "in.bad:15"),
+})
+POUR_CASES = sorted(name for name in CASES if name.startswith("pour_"))
+
+
+@pytest.mark.parametrize("name", POUR_CASES)
+def test_fix_pour_bad_input(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)
 
 
 # change_box (read_data on line 5, change_box on line 6)

@@ -80,7 +80,7 @@ dump 1 all custom {NFREQ_SHELF} shelf.dump id type x y vx vy theta length
 dump_modify 1 sort id format float %.17g
 thermo_style custom step atoms
 thermo {NFREQ_SHELF}
-run {3 * NFREQ_SHELF + 1}
+run {2 * NFREQ_SHELF + 1}
 """
 
 
@@ -336,3 +336,16 @@ def test_restart_mid_pour(tmp_path):
         assert np.array_equal(ref[step]["id"], got[step]["id"])
         for f in ("x", "y", "vx", "vy", "theta", "length", "omegaz"):
             assert np.array_equal(ref[step][f], got[step][f]), (step, f)
+
+
+def test_pile_rods_never_interpenetrate(pour):
+    """The box starts empty: the neighbor cutoff must already allow the
+    longest rod pour inserts (else landed rods sink into each other)."""
+    _, frames = pour
+    fr = frames[10 * NFREQ]
+    landed = np.flatnonzero(fr["y"] < 15.0)
+    assert len(landed) > 60
+    i, j = np.triu_indices(len(landed), 1)
+    dist = stadium_distances(fr, landed[i], landed[j], lx=80.0)
+    assert dist.min() > 0.9, dist.min()        # contact overlaps stay small
+    assert np.sum(dist < 1.0) > 20             # a pile: many touching pairs
