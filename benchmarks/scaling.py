@@ -9,12 +9,18 @@ data file and script).
 * time per rod-step = ``Loop time`` / (N x steps) (best of ``--reps`` for
   N <= 10^4, one run above);
 * parallel efficiency = t(1 rank) / (2 t(2 ranks));
+* ``--scene granular``: the same rods as frictional stadiums of thickness 1
+  (``pair line/gran/hooke/history``, the coefficients and T of
+  ``headtohead_granular.py``, dt = t_c/50), dem2d only (LAMMPS has no such
+  style; its body rods are compared in ``headtohead_granular.py``); results in
+  ``scaling_granular.md``;
 * peak memory: the peak resident set (``ru_maxrss``) of every rank's process,
   measured by ``benchmarks/_rss.py`` around the program; "per rod" is the
   increase over the same program on a 24-rod scene (the interpreter, Numba
   and MPI libraries are a fixed cost), summed over ranks, divided by N.
 
     python benchmarks/scaling.py [--quick] [--max-n N] [--programs dem2d,lammps]
+                                 [--scene lj|granular]
 
 ``--quick`` stops at N = 10^4 with short runs.
 """
@@ -29,14 +35,45 @@ from common import fmt, ratio  # noqa: E402
 from dem2d import rodgen  # noqa: E402
 
 NAME = "scaling"
-FULL = [(10 ** 3, 2000), (10 ** 4, 400), (10 ** 5, 60), (10 ** 6, 20)]
+FULL = [(10 ** 3, 2000), (10 ** 4, 400), (10 ** 5, 100), (10 ** 6, 30)]
 QUICK = [(10 ** 3, 200), (10 ** 4, 30)]
 
 
 def extra_args(ap):
     ap.add_argument("--max-n", type=int, default=None, help="largest N (default 10^6)")
     ap.add_argument("--reps", type=int, default=3, help="repetitions for N <= 10^4")
-    ap.add_argument("--programs", default="dem2d,lammps")
+    ap.add_argument("--programs", default=None, help="default dem2d,lammps (lj), "
+                    "dem2d (granular)")
+    ap.add_argument("--scene", choices=("lj", "granular"), default="lj")
+
+
+class Scene:
+    """Script and velocities of one scene kind (the rods are the same)."""
+
+    def __init__(self, kind, work):
+        self.kind = kind
+        if kind == "lj":
+            self.temperature = 0.5
+            self.label = ("`pair_style line/lj 7.5`, `pair_coeff * * 1.0 1.0 1.0 1.0 2.5`, "
+                          "skin 0.5, `fix nve/line`, dt = 0.001")
+            return
+        import headtohead_granular as hg
+        self.hg = hg
+        self.temperature = hg.T0
+        probe = os.path.join(work.sub("tc"), "data.tc")
+        rodgen.write_data(probe, rodgen.random_rods(24, 5.0, 0.3, thickness=1.0, seed=5),
+                          density=hg.DENSITY)
+        tc, _ = hg.dem2d_tc(work, probe)
+        self.dt = tc / 50
+        self.pair = (f"pair_style line/gran/hooke/history {hg.KN:g} NULL {hg.GAMMA_N:g} "
+                     f"NULL {hg.XMU:g} 1")
+        self.label = (f"thickness 1, `{self.pair}`, `pair_coeff * * 1 1`, skin 0.5, "
+                      f"`comm_modify vel yes`, `fix nve/line`, dt = t_c/50 = {self.dt:.4g}")
+
+    def script(self, data, steps):
+        if self.kind == "lj":
+            return common.lj_script(data, steps)
+        return self.hg.dem2d_script(data, self.pair, self.dt, steps, steps)
 
 
 def measure(prog, script, workdir, nprocs, tag):
@@ -53,38 +90,43 @@ def main():
     sizes = QUICK if args.quick else FULL
     if args.max_n:
         sizes = [s for s in sizes if s[0] <= args.max_n]
-    programs = [p for p in args.programs.split(",") if p]
+    granular = args.scene == "granular"
+    programs = (args.programs or ("dem2d" if granular else "dem2d,lammps")).split(",")
+    programs = [p for p in programs if p]
     reps = 1 if args.quick else args.reps
-    rep = common.Report(NAME, "Scaling: time per rod-step and memory per rod", args,
-                        "python benchmarks/scaling.py")
-    rep.add("Scene: `rodgen.random_rods(N, 5.0, 0.3)`, T = 0.5, `pair_style line/lj 7.5`, "
-            "`pair_coeff * * 1.0 1.0 1.0 1.0 2.5`, skin 0.5, `fix nve/line`, dt = 0.001; "
-            "the same data file and script for dem2d and LAMMPS. Time = `Loop time` / "
-            f"(N x steps), best of {reps} for N <= 10^4. Memory = peak resident set "
-            "(ru_maxrss) of each rank's process; 'per rod' = (peak - peak on a 24-rod "
-            "scene), summed over ranks, / N.")
-    rep.add()
+    name = NAME + ("_granular" if granular else "")
+    command = "python benchmarks/scaling.py" + (" --scene granular" if granular else "")
+    rep = common.Report(name, "Scaling: time per rod-step and memory per rod"
+                        + (", frictional rods" if granular else ""), args, command)
     with common.Workdir(args.keep) as work:
+        scene = Scene(args.scene, work)
+        rep.add(f"Scene: `rodgen.random_rods(N, 5.0, 0.3)`, T = {scene.temperature:g}, "
+                f"{scene.label}; the same data file and script for "
+                f"{' and '.join(programs)}. Time = `Loop time` / "
+                f"(N x steps), best of {reps} for N <= 10^4. Memory = peak resident set "
+                "(ru_maxrss) of each rank's process; 'per rod' = (peak - peak on a 24-rod "
+                "scene), summed over ranks, / N.")
+        rep.add()
         if "dem2d" in programs:
             common.warm_dem2d(work.sub("warm"))
         base = {}
         bdir = work.sub("baseline")
         bdata = os.path.join(bdir, "data.warm")
-        from scenes import jittered_rods, write_scene
-        write_scene(bdata, jittered_rods(4, 6, 5.0, 0.3), temperature=0.5)
+        rodgen.write_data(bdata, rodgen.random_rods(24, 5.0, 0.3, thickness=1.0, seed=5))
         for prog in programs:
             for k in (1, 2):
-                _, rss = measure(prog, common.lj_script(bdata, 10), bdir, k, f"{prog}{k}")
+                _, rss = measure(prog, scene.script(bdata, 10), bdir, k, f"{prog}{k}")
                 base[(prog, k)] = rss
         res = {}
         for n, steps in sizes:
             d = work.sub(f"n{n}")
             data = os.path.join(d, "data.rods")
             rods = rodgen.random_rods(n, 5.0, 0.3, thickness=1.0, seed=5)
-            v, w = rodgen.thermal_velocities(n, 0.5, 5.0, 5.0, seed=6, exact=True)
+            v, w = rodgen.thermal_velocities(n, scene.temperature, 5.0, 5.0, seed=6,
+                                             exact=True)
             rodgen.write_data(data, rods, velocities=v, omega=w)
             del rods, v, w
-            script = common.lj_script(data, steps)
+            script = scene.script(data, steps)
             nrep = reps if n <= 10 ** 4 else 1
             for prog in programs:
                 for k in (1, 2):
@@ -129,8 +171,8 @@ def main():
             rep.table(["N", "ranks", "dem2d time per rod-step vs N = 10^4",
                        "dem2d memory per rod KiB"], rows,
                       "Issue 6 targets at 10^6 rods: time per rod-step within 1.3x of the "
-                      "10^4 figure, <= 1 KiB per rod (targets stated for frictional rods; "
-                      "measured here on line/lj):")
+                      "10^4 figure, <= 1 KiB per rod (targets stated for frictional rods"
+                      + ("):" if granular else "; measured here on line/lj):"))
 
         plt = common.pyplot()
         fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -148,7 +190,8 @@ def main():
             ax.grid(True, which="both", alpha=0.3)
             ax.legend(fontsize=8)
         axes[0].set_ylim(bottom=0)
-        fig.suptitle("line/lj rods, area fraction 0.3")
+        fig.suptitle(("frictional rods (line/gran/hooke/history)" if granular
+                      else "line/lj rods") + ", area fraction 0.3")
         fig.tight_layout()
         fig.savefig(rep.png, dpi=120)
         rep.image("time per rod-step and memory per rod")
