@@ -1,8 +1,8 @@
 """Granular contact-model parameters shared by the rod pair styles and fix wall/gran.
 
 The argument list is LAMMPS's ``pair gran/*`` and ``fix wall/gran`` one:
-``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping]``, with ``NULL`` for Kt
-meaning 2/7 Kn and ``NULL`` for gamma_t meaning 1/2 gamma_n.
+``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping] [damping coeff_restitution]``,
+with ``NULL`` for Kt meaning 2/7 Kn and ``NULL`` for gamma_t meaning 1/2 gamma_n.
 
 Force laws (per contact, overlap delta > 0, normal relative velocity v_n,
 effective mass m_eff, effective radius R_eff):
@@ -10,6 +10,23 @@ effective mass m_eff, effective radius R_eff):
   hertz:  F_n = sqrt(delta R_eff) (Kn delta - gamma_n m_eff v_n)
 so Kn is force/distance (hooke) or force/area (hertz), gamma_n and gamma_t
 are 1/time, Kt is like Kn, xmu is dimensionless.
+
+``damping coeff_restitution`` (as LAMMPS's pair granular): the gamma_n slot
+is the restitution e in (0, 1] of a binary normal collision, and the normal
+damping force is -zeta sqrt(m_eff k) v_n with k = F_el/delta (Kn for hooke,
+Kn sqrt(delta R_eff) for hertz: damping ~ delta^(1/4), Tsuji et al. 1992),
+derived per contact from its own m_eff.  Scaled by the impact speed, the
+collision equation has no parameter left but zeta, so e depends on zeta only:
+  hooke:  zeta = 2 beta, beta = -ln e / sqrt(pi^2 + ln^2 e)  (exact);
+  hertz:  zeta = sqrt(5) beta, the same beta: the reduced collision
+          u'' + zeta u^(1/4) u' + u^(3/2) = 0, u(0) = 0, u'(0) = 1 returns
+          to u = 0 with u' = -e (Antypov & Elliott 2011; LAMMPS uses the same
+          factor; integrating the reduced equation reproduces it to 1e-7,
+          tests/test_restitution_input.py).
+gamma_t NULL then means half the derived normal damping coefficient (per
+contact); a number is gamma_t [1/time] as without the keyword.
+``limit_damping`` clips the attractive end of the collision, so e is then
+somewhat higher than requested.
 """
 
 import math
@@ -25,7 +42,10 @@ class GranModel:
     """Validated coefficients of one contact model.
 
     ``coef`` is the float array the kernels take:
-    [Kn, Kt, gamma_n, gamma_t (0 if dampflag is 0), xmu, limit_damping].
+    [Kn, Kt, gamma_n, gamma_t (0 if dampflag is 0), xmu, limit_damping, zeta,
+    ratio]: zeta > 0 is the coeff_restitution damping factor (gamma_n is then
+    0) and ratio the tangential damping as a fraction of the normal one
+    (1/2 for gamma_t NULL with coeff_restitution, else 0).
     """
 
     def __init__(self, model, args, what):
@@ -36,15 +56,35 @@ class GranModel:
         self.model = MODELS[model]
         self.history = self.model != HOOKE
         self.hertz = self.model == HERTZ_HISTORY
+        args = list(args)
+        self.restitution = None
+        if len(args) >= 2 and args[-2] == "damping":
+            if args[-1] != "coeff_restitution":
+                raise DemError(f"Illegal {what} command: unknown damping model "
+                               f"{args[-1]} (dem2d has coeff_restitution)")
+            del args[-2:]
+            self.restitution = _number(args[2], "coefficient of restitution", what) \
+                if len(args) > 2 else None
         if len(args) not in (6, 7) or (len(args) == 7 and args[6] != "limit_damping"):
             raise DemError(f"Illegal {what} command: expected Kn Kt gamma_n gamma_t "
-                           "xmu dampflag [limit_damping]")
+                           "xmu dampflag [limit_damping] [damping coeff_restitution]")
         self.kn = _number(args[0], "Kn", what)
         self.kt = 2.0 / 7.0 * self.kn if args[1] == "NULL" else \
             _number(args[1], "Kt", what)
-        self.gamman = _number(args[2], "gamma_n", what)
-        self.gammat = 0.5 * self.gamman if args[3] == "NULL" else \
-            _number(args[3], "gamma_t", what)
+        self.zeta, self.ratio = 0.0, 0.0
+        if self.restitution is not None:
+            e = self.restitution
+            if not 0.0 < e <= 1.0:
+                raise DemError(f"Illegal {what} command: coefficient of restitution "
+                               f"must be in (0, 1], got {e:g}")
+            self.zeta = restitution_damping(e, self.hertz)
+            self.gamman = 0.0
+            self.ratio = 0.5 if args[3] == "NULL" else 0.0
+            self.gammat = 0.0 if args[3] == "NULL" else _number(args[3], "gamma_t", what)
+        else:
+            self.gamman = _number(args[2], "gamma_n", what)
+            self.gammat = 0.5 * self.gamman if args[3] == "NULL" else \
+                _number(args[3], "gamma_t", what)
         self.xmu = _number(args[4], "xmu", what)
         try:
             self.dampflag = int(args[5])
@@ -56,13 +96,13 @@ class GranModel:
             raise DemError(f"Illegal {what} command: coefficients must be >= 0, "
                            "xmu <= 10000, dampflag 0 or 1")
         if self.dampflag == 0:
-            self.gammat = 0.0
+            self.gammat = self.ratio = 0.0
 
     @property
     def coef(self):
         import numpy as np
         return np.array([self.kn, self.kt, self.gamman, self.gammat, self.xmu,
-                         1.0 if self.limit_damping else 0.0])
+                         1.0 if self.limit_damping else 0.0, self.zeta, self.ratio])
 
     def contact_time(self, meff, reff, rsum):
         """Duration of a binary normal collision of effective mass ``meff``.
@@ -70,16 +110,26 @@ class GranModel:
         Hooke: the damped linear oscillator, t_c = pi / sqrt(Kn/m_eff - (gamma_n/2)^2).
         Hertz: the same formula with the Hertz stiffness and damping at an
         overlap of 1% of the contact radius ``rsum`` (Kn and gamma_n times
-        sqrt(0.01 rsum R_eff)).  Returns (t_c, overdamped).
+        sqrt(0.01 rsum R_eff)).  With coeff_restitution the damping rate is
+        zeta sqrt(k/m_eff) for that stiffness k.  Returns (t_c, overdamped).
         """
         kn, gn = self.kn, self.gamman
         if self.hertz:
             poly = math.sqrt(0.01 * rsum * reff)
             kn, gn = kn * poly, gn * poly
+        if self.zeta:
+            gn = self.zeta * math.sqrt(kn / meff)
         w2 = kn / meff - 0.25 * gn * gn
         if w2 <= 0.0:
             return math.pi / math.sqrt(kn / meff) if kn > 0 else math.inf, True
         return math.pi / math.sqrt(w2), False
+
+
+def restitution_damping(e, hertz):
+    """The coeff_restitution damping factor zeta giving restitution e."""
+    log_e = math.log(e)
+    beta = -log_e / math.sqrt(math.pi ** 2 + log_e ** 2)
+    return math.sqrt(5.0) * beta if hertz else 2.0 * beta
 
 
 def _number(word, name, what):

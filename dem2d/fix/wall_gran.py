@@ -1,5 +1,5 @@
 """``fix ID group wall/gran model Kn Kt gamma_n gamma_t xmu dampflag [limit_damping]
-xplane|yplane lo hi`` — frictional flat walls for rods (LAMMPS's fix wall/gran).
+[damping coeff_restitution] xplane|yplane lo hi`` — frictional flat walls for rods (LAMMPS's fix wall/gran).
 
 ``model`` is hooke, hooke/history or hertz/history, with the coefficients of
 the pair styles (dem2d/granular.py); ``lo``/``hi`` are the wall positions

@@ -1,8 +1,10 @@
 """One granular contact: elastic law, normal damping, tangential force (pure functions).
 
 Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
-[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping] (see dem2d/granular.py); the
-elastic law is Hertz for model 2 (hertz/history), Hooke otherwise.
+[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping, zeta, tangential ratio] (see
+dem2d/granular.py); the elastic law is Hertz for model 2 (hertz/history),
+Hooke otherwise.  zeta > 0 (``damping coeff_restitution``) replaces the
+gamma_n law by the damping coefficient zeta sqrt(m_eff F_el/delta).
 """
 
 import math
@@ -38,8 +40,17 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     gamman = coef[2]
     gammat = coef[3]
     xmu = coef[4]
+    zeta = coef[6]
     vn = vrx * nx + vry * ny
-    fdamp = -gamman * meff * vn * poly
+    # gt: tangential damping per unit Hertz factor (force = poly gt v_t)
+    if zeta != 0.0:
+        # restitution input: F_el/delta = Kn poly for both laws
+        etan = zeta * math.sqrt(coef[0] * meff * poly)
+        fdamp = -etan * vn
+        gt = gammat * meff + coef[7] * etan / poly
+    else:
+        fdamp = -gamman * meff * vn * poly
+        gt = gammat * meff
     fn = fel + fdamp
     if coef[5] != 0.0 and fn < 0.0:      # limit_damping: never attractive
         fdamp = -fel
@@ -50,7 +61,7 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     if not history:
         # no history: tangential damping capped by Coulomb
         vt = math.sqrt(vtx * vtx + vty * vty)
-        ft = gammat * meff * vt
+        ft = gt * vt
         if ft > fmax:
             ft = fmax
         if vt > 0.0:
@@ -68,15 +79,15 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     if update:
         rx += vtx * dt
         ry += vty * dt
-    ftx = -poly * (kt * rx + gammat * meff * vtx)
-    fty = -poly * (kt * ry + gammat * meff * vty)
+    ftx = -poly * (kt * rx + gt * vtx)
+    fty = -poly * (kt * ry + gt * vty)
     fs = math.sqrt(ftx * ftx + fty * fty)
     if fs > fmax:
         if rx != 0.0 or ry != 0.0:
             scale = fmax / fs
             if update and kt > 0.0:
-                cx = gammat * meff * vtx / kt
-                cy = gammat * meff * vty / kt
+                cx = gt * vtx / kt
+                cy = gt * vty / kt
                 rx = scale * (rx + cx) - cx
                 ry = scale * (ry + cy) - cy
             ftx *= scale

@@ -14,6 +14,8 @@ alignment).  Damping and friction act on the vertex-segment terms only, each
 weighted by w_k = 1 - 1/2 sum_q phi(R - e_kq) / phi(R - d_k) in [0, 1], at
 the contact point (middle of the overlap) on both rods alike, so linear and
 angular momentum are conserved exactly and dissipation is never positive.
+Their laws (gamma_n or coeff_restitution damping) are gran_contact.dissipative,
+inlined here: a change there needs a change here to renew the Numba cache.
 
 History (``history``): one tangential displacement per neighbor-list entry
 and term, hdisp[4 jj + k], with hact[4 jj + k] = 1 while the term touches.

@@ -5,7 +5,9 @@ r = d/2) has overlap delta = r - (signed distance from e to the wall) and the
 elastic energy is sum over ends of phi(delta): exact for a stadium against a
 plane, continuous when a rod lies down flat.  The wall is at rest;
 m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran).  Forces act at the
-middle of the overlap, e - n (r - delta/2).
+middle of the overlap, e - n (r - delta/2).  Damping and friction are
+gran_contact.dissipative, inlined (a change there needs one here to renew
+the Numba cache).
 
 hist[i, 4 w + 2 end + c]: tangential displacement c of end (0, 1) on wall w
 (0 = lo, 1 = hi), zero when not touching.

@@ -2,8 +2,8 @@
 
 Granular rods: each rod is a stadium (its segment swept by a disc of the
 type's thickness d).  Arguments as LAMMPS's pair gran styles:
-``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping]`` (see dem2d/granular.py
-for the force laws and units).  ``pair_coeff I J d_I d_J`` sets the thickness
+``Kn Kt gamma_n gamma_t xmu dampflag [limit_damping] [damping coeff_restitution]``
+(see dem2d/granular.py for the force laws, units and restitution input).  ``pair_coeff I J d_I d_J`` sets the thickness
 [distance] of types I and J; two rods touch when their segments are closer
 than R_ij = (d_I + d_J)/2.  The contact geometry is in kernels/line_gran.py.
 
