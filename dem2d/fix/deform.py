@@ -99,6 +99,8 @@ class FixDeform(Fix):
             raise DemError("Fix deform tilt factors require triclinic box "
                            "(use change_box all triclinic)")
         self.flip_k = 0
+        self.restored = None
+        self.initial = {"lo0": dom.boxlo.copy(), "hi0": dom.boxhi.copy(), "xy0": dom.xy}
 
     def init(self):
         sim = self.sim
@@ -122,20 +124,38 @@ class FixDeform(Fix):
         self.begin()                # the run's step range is known now
 
     def begin(self):
-        """Targets count from the box at the start of the run (as LAMMPS)."""
+        """Targets count from the box at the start of the run; a run continued
+        with ``run ... start S`` counts from the box at step S, as LAMMPS: the
+        box when the fix was defined, or the one saved in a restart file by a
+        deformation that started at S (so a restart continues exactly)."""
         sim = self.sim
-        dom = sim.domain
-        self.start_step = sim.update.ntimestep
-        self.lo0 = dom.boxlo.copy()
-        self.hi0 = dom.boxhi.copy()
-        self.xy0 = dom.xy
-        self.flip_k = 0
-        self._set_rates(0.0)
+        dom, up = sim.domain, sim.update
+        self.start_step = up.beginstep
+        ref = self.restored
+        if up.ntimestep == up.beginstep:
+            ref = {"lo0": dom.boxlo, "hi0": dom.boxhi, "xy0": dom.xy}
+        elif ref is None or int(ref["start"]) != up.beginstep:
+            ref = self.initial
+        self.lo0 = np.array(ref["lo0"], float)
+        self.hi0 = np.array(ref["hi0"], float)
+        self.xy0 = float(ref["xy0"])
+        elapsed = (up.ntimestep - self.start_step) * up.dt
+        _, hi, xy_t, _ = self._targets(elapsed)
+        # tilt flips done so far: the current tilt is the target minus k Lx
+        self.flip_k = int(round((xy_t - dom.xy) / dom.prd[0])) if dom.triclinic else 0
+        self._set_rates(elapsed)
+
+    def write_restart_state(self):
+        return {"start": int(self.start_step), "lo0": self.lo0, "hi0": self.hi0,
+                "xy0": float(self.xy0)}
+
+    def read_restart_state(self, state):
+        self.restored = state
 
     # ---- targets ---------------------------------------------------------------
     def _total_time(self):
         up = self.sim.update
-        return max(up.laststep - self.start_step, 0) * up.dt
+        return max(up.endstep - self.start_step, 0) * up.dt
 
     def _targets(self, elapsed):
         """Box (lo, hi, xy) at ``elapsed`` time units after the run start, and
