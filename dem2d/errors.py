@@ -10,6 +10,8 @@ does (then this rank prints and aborts the MPI job so nobody hangs).
 
 class DemError(Exception):
     def __init__(self, message, collective=True):
+        # a quoted multi-line argument quoted back must not break the one line
+        message = " ".join(str(message).splitlines())
         super().__init__(message)
         self.message = message
         self.collective = collective
