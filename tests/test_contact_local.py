@@ -8,16 +8,20 @@ pile (sliding flags, force signs, pe) whose ParaView force-chain cells equal
 the dump local rows.
 """
 
+import io
 import os
 import subprocess
 import sys
 
 import numpy as np
 import pytest
+from mpi4py import MPI
 
 from gran_scenes import Scene, rods_data
-from lammps_ref import mpirun_path
+from lammps_ref import mpirun_path, read_dump
 from scenes import ROOT
+
+from dem2d.simulation import Simulation
 
 vtk = pytest.importorskip("vtk")
 from vtkmodules.util.numpy_support import vtk_to_numpy  # noqa: E402
@@ -48,8 +52,9 @@ def read_local(path):
     return frames
 
 
-def by_pair(rows, k1=0, k2=1):
-    return rows[np.lexsort((rows[:, k2], rows[:, k1]))]
+def by_pair(rows):
+    """Rows sorted by (id1, id2)."""
+    return rows[np.lexsort((rows[:, 1], rows[:, 0]))]
 
 
 def local_dump_line(did, cid, n, every, path):
@@ -153,7 +158,6 @@ def run_pile(work, nprocs):
                           timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     pe = [ln.split() for ln in proc.stdout.splitlines() if ln.split()[:1] == ["800"]]
-    from lammps_ref import read_dump
     return (read_local(work / "run.dump"), read_local(work / "final.dump")[800][1],
             read_dump(str(work / "rods.dump"))[800]["data"], float(pe[-1][1]))
 
@@ -206,7 +210,7 @@ def test_same_contacts_on_1_2_3_ranks(piles, nprocs):
 
 
 # ---- energy balance of a damped, frictional collision -------------------------------------
-def collide(tmp_path, model, dt, dump=True):
+def collide(tmp_path, model, dt, dump=True, newton="on"):
     """Oblique, spinning rods collide across a periodic boundary (rod 2 is
     seen through its image); returns (kinetic energy lost, trapezoidal
     integral of sum(power)) and the scene."""
@@ -214,7 +218,7 @@ def collide(tmp_path, model, dt, dump=True):
     x = [(4.3, 0.0), (-4.7 + 1.0, 2.45)]
     data = rods_data(tmp_path / "data.c", (-5, 5, -10, 10), x, [0.0, 1.2], length,
                      v=[(0.2, 0.0), (-0.5, -1.0)], omega=[0.0, 0.7], density=density)
-    cdump, rdump = tmp_path / f"c{dt}.dump", tmp_path / f"r{dt}.dump"
+    cdump, rdump = tmp_path / f"c{dt}{newton}.dump", tmp_path / f"r{dt}{newton}.dump"
     body = f"""pair_style line/gran/{model} 2000 NULL 10 NULL 0.4 1
 pair_coeff * * 1.0 1.0
 compute c all contact/local power slide x1 x2
@@ -225,7 +229,7 @@ timestep {dt}
         body += local_dump_line("d", "c", 4, 1, cdump) + \
             f"dump r all custom 1 {rdump} id vx vy omegaz\n" \
             "dump_modify r sort id format float %.17g\n"
-    s = Scene(data, body, boundary="p f p")
+    s = Scene(data, body, boundary="p f p", before_read=f"newton {newton}")
     nsteps = int(round(0.4 / dt))
     s.run(nsteps)
     if not dump:
@@ -234,10 +238,10 @@ timestep {dt}
     power = np.array([frames[k][1][:, 0].sum() for k in range(nsteps + 1)])
     assert (power > 0).sum() * dt > 0.05                     # ~375 steps at 0.00025
     assert power[-1] == 0 and power.min() >= 0
+    assert max(len(frames[k][1]) for k in frames) == 1     # the pair once
     rows = np.vstack([frames[k][1] for k in range(nsteps + 1)])
     assert np.all(np.abs(rows[:, 3] - rows[:, 2]) < 5)       # nearest image of rod 2
     assert rows[:, 1].max() == 1                             # it slides for a while
-    from lammps_ref import read_dump
     rods = read_dump(str(rdump))
     m = density * length
     inertia = m * length ** 2 / 12
@@ -267,22 +271,23 @@ def test_dissipated_power_integrates_to_energy_lost(tmp_path):
 
 def test_dissipated_power_with_friction_history(tmp_path):
     """Cundall-Strack spring: its stored energy is not dissipation, so while a
-    sliding spring loads and unloads the rate is approximate (measured +1.4%)."""
+    sliding spring loads and unloads the rate is approximate (measured +1.4%).
+    With newton off the pair across the periodic boundary is listed from both
+    rods; it is reported once, with the same values."""
     lost, dissipated, _ = collide(tmp_path, "hooke/history", 0.00025)
     assert dissipated == pytest.approx(lost, rel=0.025)
+    lost_off, dissipated_off, _ = collide(tmp_path, "hooke/history", 0.00025,
+                                          newton="off")
+    assert lost_off == pytest.approx(lost, rel=1e-10)
+    assert dissipated_off == pytest.approx(dissipated, rel=1e-10)
 
 
 # ---- static pile and its ParaView force chains ----------------------------------------------
 def test_static_pile_and_force_chain_file(tmp_path):
     """A pile settled on a floor (periodic in x): no contact pulls, |ft| <=
-    xmu fn, few contacts at the Coulomb limit, dissipation has died out; each contact is one vtk/local
-    line cell from rod 1 to the nearest image of rod 2, with the dump local
-    row as cell data."""
-    import io
-
-    from mpi4py import MPI
-
-    from dem2d.simulation import Simulation
+    xmu fn, few contacts at the Coulomb limit, dissipation has died out.
+    Each contact is one vtk/local line cell from rod 1 to the nearest image
+    of rod 2, with the dump local row as cell data."""
     (tmp_path / "chains").mkdir()
     sim = Simulation(world=MPI.COMM_SELF, screen=io.StringIO(), logname=None)
     script = PILE.split("{during}")[0].format(all=" ".join(ALL)) + f"""

@@ -38,6 +38,8 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
     """
     kn = coef[0]
     xmu = coef[4]
+    dashpot = coef.copy()
+    dashpot[4] = np.inf          # no Coulomb cap
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
@@ -169,10 +171,11 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 sliding = loaded and fs >= (1.0 - SLIDE_TOL) * fmax
                 pt = -(ftx * vtx + fty * vty)
                 if history and not sliding:
-                    # a sticking spring stores its share: only the viscous
-                    # part (the force with the spring relaxed) dissipates
+                    # a sticking spring stores its share: only the dashpot
+                    # (the force with the spring relaxed, uncapped) dissipates
                     _, fvx, fvy, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, meff,
-                                                    coef, history, 0.0, 0.0, False, 0.0)
+                                                    dashpot, history, 0.0, 0.0, False,
+                                                    0.0)
                     pt = -(fvx * vtx + fvy * vty)
                 power += w * (max(pt, 0.0) - fdamp * vn)
                 if sliding:
