@@ -69,7 +69,7 @@ def run_command(sim, args):
         nsteps = int(float(args[0]))
         if float(args[0]) != nsteps:
             raise ValueError
-    except ValueError:
+    except (ValueError, OverflowError):
         raise DemError(f"Illegal run value {args[0]}: expected an integer")
     update = sim.update
     upto = False
