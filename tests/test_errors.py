@@ -228,3 +228,29 @@ CASES.update(CHANGE_BOX_CASES)
 def test_change_box_and_stress_errors(tmp_path, name):
     message, where = setup_case(tmp_path, name)
     check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)
+
+
+# moving walls and restitution input (pair_style on line 6, fix wall/gran on 8)
+GRAN = READ + "pair_style line/gran/hooke 1e4 NULL 1 NULL 0 0\npair_coeff * * 1 1\n"
+WALL = "fix w all wall/gran hooke 1e4 NULL 1 NULL 0 0 yplane {walls}\n"
+RUN1 = "fix 1 all nve/line\nrun 1\n"
+WALL_CASES = {
+    "wall_wiggle_period_zero": (GRAN + WALL.format(walls="0 NULL wiggle y 0.5 0"), GOOD_DATA, "wiggle command: period must be > 0", "in.bad:8"),
+    "wall_wiggle_period_negative": (GRAN + WALL.format(walls="0 NULL wiggle y 0.5 -2"), GOOD_DATA, "wiggle command: period must be > 0", "in.bad:8"),
+    "wall_wiggle_direction": (GRAN + WALL.format(walls="0 NULL wiggle x 0.5 1"), GOOD_DATA, "Invalid wiggle direction x for fix wall/gran yplane", "in.bad:8"),
+    "wall_shear_direction": (GRAN + WALL.format(walls="0 NULL shear y 1"), GOOD_DATA, "Invalid shear direction y for fix wall/gran yplane", "in.bad:8"),
+    "wall_piston_mass_zero": (GRAN + WALL.format(walls="0 15 piston hi 0 1.0"), GOOD_DATA, "piston command: mass must be > 0", "in.bad:8"),
+    "wall_piston_null_wall": (GRAN + WALL.format(walls="0 NULL piston hi 1 1.0"), GOOD_DATA, "piston hi: that wall must be given by a number", "in.bad:8"),
+    "wall_piston_and_wiggle": (GRAN + WALL.format(walls="0 15 piston hi 1 1 wiggle y 0.1 1"), GOOD_DATA, "wiggle moves both walls", "in.bad:8"),
+    "wall_unknown_keyword": (GRAN + WALL.format(walls="0 NULL spin 1"), GOOD_DATA, "unknown keyword spin", "in.bad:8"),
+    "wall_unknown_variable": (GRAN + WALL.format(walls="v_nope NULL") + RUN1, GOOD_DATA, "Variable nope for fix wall/gran does not exist", "in.bad:10"),
+    "restitution_above_one": (READ + "pair_style line/gran/hooke 1e4 NULL 1.5 NULL 0 0 damping coeff_restitution\n", GOOD_DATA, "coefficient of restitution must be in (0, 1], got 1.5", "in.bad:6"),
+    "restitution_unknown_model": (READ + "pair_style line/gran/hooke 1e4 NULL 0.5 NULL 0 0 damping tsuji\n", GOOD_DATA, "unknown damping model tsuji", "in.bad:6"),
+}
+CASES.update(WALL_CASES)
+
+
+@pytest.mark.parametrize("name", sorted(WALL_CASES))
+def test_moving_wall_and_restitution_errors(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)

@@ -3,8 +3,8 @@
 A stadium meets a half-plane at its end discs, so each end e (disc of radius
 r = d/2) has overlap delta = r - (signed distance from e to the wall) and the
 elastic energy is sum over ends of phi(delta): exact for a stadium against a
-plane, continuous when a rod lies down flat.  The wall is at rest;
-m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran).  Forces act at the
+plane, continuous when a rod lies down flat.  Wall w moves at wvel[w]
+(x, y), which enters the contact's relative velocity; m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran).  Forces act at the
 middle of the overlap, e - n (r - delta/2).  Damping and friction are
 gran_contact.dissipative, inlined (a change there needs one here to renew
 the Numba cache).
@@ -22,14 +22,17 @@ from .gran_contact import dissipative, elastic
 
 @njit(cache=True, error_model="numpy")
 def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
-            groupbit, nlocal, rad, dim, walls, has, model, coef, history, update,
-            dt, hist):
-    """Add wall forces to rods in the group.
+            groupbit, nlocal, rad, dim, walls, has, wvel, model, coef, history,
+            update, dt, hist, fw):
+    """Add wall forces to rods in the group; fw[2 w + c] = their sum, component
+    c, for wall w (0 = lo, 1 = hi).
 
     Returns (elastic energy, index of the first rod whose end disc centre is
     past the wall plane, or -1): such a rod is going through the wall.
     """
     kn = coef[0]
+    for k in range(4):
+        fw[k] = 0.0
     energy = 0.0
     deep = -1
     for i in range(nlocal):
@@ -75,8 +78,8 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 energy += phi
                 cx = ex - nx * (r - 0.5 * delta)
                 cy = ey - ny * (r - 0.5 * delta)
-                vrx = v[i, 0] - omega[i] * (cy - x[i, 1])
-                vry = v[i, 1] + omega[i] * (cx - x[i, 0])
+                vrx = v[i, 0] - omega[i] * (cy - x[i, 1]) - wvel[w, 0]
+                vry = v[i, 1] + omega[i] * (cx - x[i, 0]) - wvel[w, 1]
                 sx = 0.0
                 sy = 0.0
                 if history:
@@ -93,5 +96,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 fy = fn * ny + fty
                 f[i, 0] += fx
                 f[i, 1] += fy
+                fw[2 * w] += fx
+                fw[2 * w + 1] += fy
                 torque[i] += (cx - x[i, 0]) * fy - (cy - x[i, 1]) * fx
     return energy, deep
