@@ -3,7 +3,12 @@
 Kernels are ``@njit(cache=True)``.  On the first run of a process, rank 0 runs a
 tiny scene on its own (MPI_COMM_SELF) so that every kernel is compiled into the
 on-disk cache exactly once; the other ranks wait, then load the cache.  A cold
-cache is announced, since compiling takes a while.
+cache is announced, since compiling takes a while.  Every kernel must be
+reached by one of the warm-up scenes below (tests/test_jit.py checks it).
+
+Numba invalidates a cached kernel when its own file changes, not when a helper
+it inlines from another file does (``gran_contact``, ``tally``): after editing
+one of those in a source checkout, clear ``dem2d/kernels/__pycache__``.
 """
 
 import importlib
@@ -45,9 +50,31 @@ fix 2 all wall/gran hooke/history 1000 NULL 1.0 NULL 0.5 1 yplane 0.6 NULL
 fix 3 all gravity 1.0 vector 0 -1 0
 fix 4 all viscous 0.1 angular 0.1
 fix 5 all langevin 1.0 1.0 1.0 5 angmom 1.0 zero yes
+compute cl all contact/local fn x
+dump cl all local 1 {tmp}/contacts c_cl[1] c_cl[2]
 timestep 0.001
 thermo_style custom step pe press
 thermo 1
+run 2
+"""
+
+# rods created at random (create_lines), more poured in (fix pour)
+WARMUP_POUR = """
+units lj
+dimension 2
+atom_style line
+boundary p f p
+region box block 0 20 0 20 -0.5 0.5
+create_box 1 box
+region feed block 0 20 10 20 -0.5 0.5
+region low block 0 20 0 8 -0.5 0.5
+create_lines 2 type 1 length 1.0 thickness 1.0 density 1.0 region low seed 3
+pair_style line/gran/hooke 1000 NULL 1.0 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+timestep 0.001
+fix 1 all nve/line
+fix 2 all gravity 1.0 vector 0 -1 0
+fix 3 all pour 4 1 7 region feed length one 1.0
 run 2
 """
 
@@ -107,9 +134,9 @@ def compile_kernels(sim):
             data = os.path.join(tmp, "data.warmup")
             with open(data, "w") as fh:
                 fh.write(WARMUP_DATA)
-            for script in (WARMUP, WARMUP_GRAN):
+            for script in (WARMUP, WARMUP_GRAN, WARMUP_POUR):
                 inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
-                for line in script.format(data=data).strip().splitlines():
+                for line in script.format(data=data, tmp=tmp).strip().splitlines():
                     inner.input.one(line)
                 for fix in inner.atom.extra:      # per-rod state packing kernels
                     if hasattr(fix, "pack_restart"):
