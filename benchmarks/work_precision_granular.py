@@ -1,0 +1,161 @@
+#!/usr/bin/env python3
+"""Work-precision for granular rods: error against wall time for a timestep sweep.
+
+Scene: frictional rods (``random_rods(N, 5.0, 0.3)``, N = 500, thickness 1,
+T = 10, the coefficients of ``headtohead_granular.py``:
+``pair_style line/gran/hooke/history 1e4 NULL 10 NULL 0.5 1``) falling under
+gravity (g = 10) onto a frictional floor (``fix wall/gran``, same law), x
+periodic.  Over the simulated time T_END = 20 contact times t_c the rods
+collide with each other and the first ones land.  Every run covers exactly
+the same simulated time (a whole number of steps of each dt).  dem2d only: LAMMPS has no
+frictional rod style to run the same script (its body rods are compared in
+``headtohead_granular.py``).  For dt = t_c/10 ... t_c/160 against a reference
+at t_c/2560:
+
+* position error: max over rods of |r_i(T_END) - r_i,ref(T_END)| (minimum image in x);
+* energy error: |E(T_END) - E_ref(T_END)| / N with E = ke + erotate + pe +
+  gravitational energy + wall energy (the work of damping and friction differs
+  between timesteps, so this is the error of the dissipated energy too);
+* wall time: the run's ``Loop time``.
+
+The order is the least-squares slope of log(error) against log(dt).  Contacts
+switch on with a kink in the force (Hooke: F = Kn delta from delta = 0), the
+friction spring is integrated with a first-order update, and the damping uses
+half-step velocities, so the order can be below velocity Verlet's 2.
+
+    python benchmarks/work_precision_granular.py [--quick] [--rods N] [--time T_IN_TC]
+"""
+
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import common  # noqa: E402
+from common import fmt  # noqa: E402
+import headtohead_granular as hg  # noqa: E402
+from work_precision import pos_error, slope  # noqa: E402
+
+from dem2d import rodgen  # noqa: E402
+
+NAME = "work_precision_granular"
+GRAVITY = 10.0
+FRACTIONS = (10, 20, 40, 80, 160)
+REF_FRACTION = 2560
+
+
+def extra_args(ap):
+    ap.add_argument("--rods", type=int, default=None, help="number of rods (default 500)")
+    ap.add_argument("--time", type=int, default=None,
+                    help="simulated time in contact times t_c (default 20)")
+
+
+def script(data, dt, steps, dump):
+    law = (f"hooke/history {hg.KN:g} NULL {hg.GAMMA_N:g} NULL {hg.XMU:g} 1")
+    return "\n".join([
+        "units lj", "dimension 2", "atom_style line", "boundary p f p",
+        f"read_data {data}", f"pair_style line/gran/{law}", "pair_coeff * * 1 1",
+        "neighbor 0.5 bin", "neigh_modify delay 0 every 1 check yes",
+        "fix 1 all nve/line", "fix 2 all enforce2d",
+        f"fix g all gravity {GRAVITY:g} vector 0 -1 0",
+        f"fix w all wall/gran {law} yplane 0 NULL",
+        "compute rke all erotate/asphere",
+        "thermo_style custom step ke c_rke pe f_g f_w",
+        "thermo_modify norm no format float %.16g",
+        f"thermo {steps}", f"timestep {dt:.17g}",
+        f"dump d all custom {steps} {dump} id x y",
+        "dump_modify d sort id format float %.17g",
+        f"run {steps}", ""])
+
+
+def run_one(data, dt, steps, workdir):
+    dump = os.path.join(workdir, "dump.end")
+    if os.path.exists(dump):
+        os.remove(dump)
+    run = common.run_prog("dem2d", script(data, dt, steps, dump), workdir)
+    fr = common.read_dump(dump)[steps]
+    th = run.thermo()[-1]
+    total = [float(th["KinEng"][k] + th["c_rke"][k] + th["PotEng"][k] + th["f_g"][k]
+                   + th["f_w"][k]) for k in (0, -1)]
+    b = fr["box"]["bounds"]
+    return dict(steps=steps, time=run.loop_time, xy=fr["data"][:, 1:3],
+                box=(b[0, 1] - b[0, 0], 1e300), energy=total[1], e0=total[0])
+
+
+def main():
+    args = common.parse_args(__doc__.split("\n")[0], extra_args)
+    quick = args.quick
+    n = args.rods or (100 if quick else 500)
+    ntc = args.time or (2 if quick else 20)
+    rep = common.Report(NAME, "Work-precision: frictional granular rods, error against "
+                        "wall time", args, "python benchmarks/work_precision_granular.py")
+    with common.Workdir(args.keep) as work:
+        data = os.path.join(work.path, "data.rods")
+        rods = rodgen.random_rods(n, hg.LENGTH, 0.3, thickness=hg.THICK, seed=21)
+        side = rods["box"][1]
+        rods["x"][:, 1] += 3.0                # clear of the floor at y = 0
+        rods["box"] = (0.0, side, 0.0, side + 6.0)
+        v, w = rodgen.thermal_velocities(n, hg.T0, hg.DENSITY * hg.LENGTH, hg.LENGTH,
+                                         seed=22, exact=True)
+        rodgen.write_data(data, rods, velocities=v, omega=w, density=hg.DENSITY)
+        common.warm_dem2d(work.sub("warm"))
+        tc, _ = hg.dem2d_tc(work, data)
+        dts = [tc / k for k in FRACTIONS]
+        t_end = ntc * tc
+        rep.add(f"Scene: {n} frictional rods (`random_rods({n}, 5, 0.3, seed=21)` lifted "
+                f"by 3 above a floor at y = 0, x periodic), thickness 1, mass 5, T = "
+                f"{hg.T0:g}, `pair_style line/gran/hooke/history {hg.KN:g} NULL "
+                f"{hg.GAMMA_N:g} NULL {hg.XMU:g} 1`, the same law for the floor "
+                f"(`fix wall/gran ... yplane 0 NULL`), gravity {GRAVITY:g}; t_c = "
+                f"{tc:.5g} (dem2d's report); simulated time t = {t_end:.4g} "
+                f"({ntc} t_c); dt = t_c/{', t_c/'.join(map(str, FRACTIONS))}; "
+                f"reference dt = t_c/{REF_FRACTION}. dem2d, 1 rank.")
+        rep.add()
+        ref = run_one(data, tc / REF_FRACTION, ntc * REF_FRACTION, work.sub("ref"))
+        print(f"[reference: {ref['steps']} steps in {ref['time']:.3g} s]", flush=True)
+        res = {}
+        for k, dt in zip(FRACTIONS, dts):
+            r = run_one(data, dt, ntc * k, work.sub(f"dt{k}"))
+            r["pos_err"] = pos_error(r, ref)
+            r["e_err"] = abs(r["energy"] - ref["energy"]) / n
+            r["lost"] = abs(r["energy"] - r["e0"]) / n
+            res[dt] = r
+            print(f"[dt = t_c/{k}: {r['time']:.3g} s, pos err {r['pos_err']:.3g}, "
+                  f"E err {r['e_err']:.3g}]", flush=True)
+        rows = [[f"t_c/{k}", f"{dt:.4g}", res[dt]["steps"], fmt(res[dt]["time"]),
+                 fmt(res[dt]["pos_err"], 2), fmt(res[dt]["e_err"], 2),
+                 fmt(res[dt]["lost"], 3)] for k, dt in zip(FRACTIONS, dts)]
+        rep.table(["dt", "dt value", "steps", "wall s", "max pos err", "E err / rod",
+                   "E(0) - E(t) / rod (dissipated)"], rows,
+                  f"Errors at t = {t_end:.4g} against the reference run:")
+        pe = [res[d]["pos_err"] for d in dts]
+        ee = [res[d]["e_err"] for d in dts]
+        rep.table(["order (positions, all dt)", "order (positions, 3 smallest)",
+                   "order (energy, all dt)", "order (energy, 3 smallest)",
+                   "reference run wall s"],
+                  [[f"{slope(dts, pe):.2f}", f"{slope(dts[2:], pe[2:]):.2f}",
+                    f"{slope(dts, ee):.2f}", f"{slope(dts[2:], ee[2:]):.2f}",
+                    fmt(ref["time"])]],
+                  "Measured convergence order (slope of log error against log dt):")
+        plt = common.pyplot()
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for ax, key, label in ((axes[0], "pos_err", "max position error"),
+                               (axes[1], "e_err", "|E - E_ref| per rod")):
+            xs = [res[d]["time"] for d in dts]
+            ys = [max(res[d][key], 1e-300) for d in dts]
+            ax.loglog(xs, ys, "o-", label="dem2d")
+            for x, y, k in zip(xs, ys, FRACTIONS):
+                ax.annotate(f"t_c/{k}", (x, y), textcoords="offset points",
+                            xytext=(4, 4), fontsize=7)
+            ax.set_xlabel("wall time of the run [s]")
+            ax.set_ylabel(label)
+            ax.grid(True, which="both", alpha=0.3)
+            ax.legend()
+        fig.suptitle(f"frictional rods falling onto a floor, {n} rods, t = {ntc} t_c")
+        fig.tight_layout()
+        fig.savefig(rep.png, dpi=120)
+        rep.image("error against wall time, granular rods")
+    rep.save()
+
+
+if __name__ == "__main__":
+    main()
