@@ -143,3 +143,17 @@ def compile_kernels(sim):
                         fix.pack_restart()
                 inner.close()
     sim.world.Barrier()
+
+
+def compile_first(sim, kernel, call):
+    """Run ``call()`` (a first call of ``kernel`` that compiles or loads it) on
+    rank 0, then on the other ranks: a kernel made for one scene (a
+    specialisation) is compiled into the cache once, never by all ranks at once."""
+    if sim.me == 0:
+        call()
+        if kernel.stats.cache_misses:
+            sim.message("  compiled a kernel specialised for this scene (cached for "
+                        "later runs)")
+    sim.world.Barrier()
+    if sim.me != 0:
+        call()

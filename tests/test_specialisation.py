@@ -62,3 +62,49 @@ run 100
     a, b = d[0]["data"], d[100]["data"]
     np.testing.assert_allclose(b[:, 1:3], a[:, 1:3] + 1.0 * a[:, 3:5], atol=1e-12)
     np.testing.assert_array_equal(b[:, 3:6], a[:, 3:6])
+
+
+def _lj_state(tmp_path, lengths):
+    """A Simulation after ``run 0`` on rods of the given lengths (in-process)."""
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.simulation import Simulation
+    rods = jittered_rods(12, 16, 5.0, 0.45, seed=4)
+    rods["length"] = np.resize(np.asarray(lengths, float), len(rods["length"]))
+    write_scene(str(tmp_path / "data.rods"), rods, temperature=0.6, seed=5)
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    for line in SCRIPT.format(thermo=1, extra="", dump=tmp_path / "d.dump").splitlines():
+        if line.startswith("read_data"):
+            line = f"read_data {tmp_path / 'data.rods'}"
+        if line.startswith("run"):
+            line = "run 0"
+        sim.input.one(line)
+    return sim
+
+
+def _forces(sim, fn):
+    pair, atom = sim.force.pair, sim.atom
+    atom.f[:] = 0.0
+    atom.torque[:] = 0.0
+    pair._call(fn, atom.nlocal, atom.nall, True)
+    return atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy(), pair.out.copy()
+
+
+def test_line_lj_kernel_for_one_sub_particle_count_matches_the_general_one(tmp_path):
+    from dem2d.kernels import line_lj
+    sim = _lj_state(tmp_path, [5.0])          # 6 sub-particles on every rod
+    assert sim.force.pair.kernel is not line_lj.compute
+    f0, t0, e0 = _forces(sim, line_lj.compute)
+    f1, t1, e1 = _forces(sim, sim.force.pair.kernel)
+    assert np.abs(f0).max() > 0.1
+    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+    assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
+    assert np.abs(e1 - e0).max() <= 1e-12 * np.abs(e0).max()
+    sim.close()
+
+
+def test_mixed_rod_lengths_use_the_general_line_lj_kernel(tmp_path):
+    from dem2d.kernels import line_lj
+    sim = _lj_state(tmp_path, [5.0, 3.0])
+    assert sim.force.pair.kernel is line_lj.compute
+    sim.close()

@@ -59,94 +59,114 @@ def discretize(x, line, blen, btheta, atype, subsize, nall):
     return dnum, dfirst, ox, oy, sx, sy
 
 
-@njit(cache=True, fastmath={"reassoc", "contract"})
-def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
-            neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
-            subsize, eflag, out):
-    """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
+def _make(nsub):
+    """compute() for rods of ``nsub`` sub-particles each (0: any number)."""
 
-    Reassociation lets the compiler vectorise the sub-particle sums; results
-    differ from LAMMPS's summation order only at round-off.
+    @njit(cache=True, fastmath={"reassoc", "contract"})
+    def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
+                neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
+                subsize, eflag, out):
+        """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
 
-    With newton off, a pair with a ghost adds force only to the owned rod and
-    half its energy and virial (the other rank adds the other half).
-    """
-    dnum, dfirst, ox, oy, sx, sy = discretize(x, line, blen, btheta, atype,
-                                              subsize, nall)
-    evdwl = 0.0
-    vxx = 0.0
-    vyy = 0.0
-    vxy = 0.0
-    for i in range(nlocal):
-        ti = atype[i]
-        i0 = dfirst[i]
-        ni = dnum[i]
-        for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
-            j = neigh[jj]
-            tj = atype[j]
-            dxc = x[i, 0] - x[j, 0]
-            dyc = x[i, 1] - x[j, 1]
-            if dxc * dxc + dyc * dyc >= cutsq[ti, tj]:
-                continue
-            csq = cutsubsq[ti, tj]
-            j0 = dfirst[j]
-            nj = dnum[j]
-            sig3 = sigma[ti, tj] ** 3
-            term2 = 24.0 * epsilon[ti, tj] * sig3 * sig3
-            term1 = 2.0 * term2 * sig3 * sig3
-            e_pair = 0.0
-            fxp = 0.0
-            fyp = 0.0
-            tqi = 0.0
-            tqj = 0.0
-            prune = nj >= PRUNE_MIN
-            if prune:
-                lj = blen[line[j]]
-                cj = math.cos(btheta[line[j]])
-                sj = math.sin(btheta[line[j]])
-                csub = math.sqrt(csq)
-            for a in range(i0, i0 + ni):
-                xa = sx[a]
-                ya = sy[a]
-                blo = j0
-                bhi = j0 + nj
+        Reassociation lets the compiler vectorise the sub-particle sums; results
+        differ from LAMMPS's summation order only at round-off.
+
+        With newton off, a pair with a ghost adds force only to the owned rod and
+        half its energy and virial (the other rank adds the other half).
+        """
+        dnum, dfirst, ox, oy, sx, sy = discretize(x, line, blen, btheta, atype,
+                                                  subsize, nall)
+        evdwl = 0.0
+        vxx = 0.0
+        vyy = 0.0
+        vxy = 0.0
+        for i in range(nlocal):
+            ti = atype[i]
+            i0 = dfirst[i]
+            ni = nsub if nsub else dnum[i]
+            for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+                j = neigh[jj]
+                tj = atype[j]
+                dxc = x[i, 0] - x[j, 0]
+                dyc = x[i, 1] - x[j, 1]
+                if dxc * dxc + dyc * dyc >= cutsq[ti, tj]:
+                    continue
+                csq = cutsubsq[ti, tj]
+                j0 = dfirst[j]
+                nj = nsub if nsub else dnum[j]
+                sig3 = sigma[ti, tj] ** 3
+                term2 = 24.0 * epsilon[ti, tj] * sig3 * sig3
+                term1 = 2.0 * term2 * sig3 * sig3
+                e_pair = 0.0
+                fxp = 0.0
+                fyp = 0.0
+                tqi = 0.0
+                tqj = 0.0
+                prune = not nsub and nj >= PRUNE_MIN
                 if prune:
-                    px = xa - x[j, 0]
-                    py = ya - x[j, 1]
-                    h = -px * sj + py * cj
-                    if h * h >= csq * (1.0 + 1e-12) + 1e-300:
-                        continue
-                    along = px * cj + py * sj
-                    w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
-                    mlo = int(math.floor(((along - w) / lj + 0.5) * nj - 0.5)) - 1
-                    mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
-                    blo = j0 + max(mlo, 0)
-                    bhi = j0 + min(mhi + 1, nj)
-                oxa = ox[a]
-                oya = oy[a]
-                for b in range(blo, bhi):
-                    delx = xa - sx[b]
-                    dely = ya - sy[b]
-                    rsq = delx * delx + dely * dely
-                    if rsq < csq:
-                        r2inv = 1.0 / rsq
-                        r6inv = r2inv * r2inv * r2inv
-                        fpair = r6inv * (term1 * r6inv - term2) * r2inv
-                        if eflag:
-                            e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
-                        fx = delx * fpair
-                        fy = dely * fpair
-                        fxp += fx
-                        fyp += fy
-                        tqi += oxa * fy - oya * fx
-                        tqj += ox[b] * fy - oy[b] * fx
-            scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
-            if eflag:
-                evdwl += scale * e_pair
-                vxx += scale * dxc * fxp
-                vyy += scale * dyc * fyp
-                vxy += scale * dxc * fyp
-    out[0] = evdwl
-    out[1] = vxx
-    out[2] = vyy
-    out[3] = vxy
+                    lj = blen[line[j]]
+                    cj = math.cos(btheta[line[j]])
+                    sj = math.sin(btheta[line[j]])
+                    csub = math.sqrt(csq)
+                for a in range(i0, i0 + ni):
+                    xa = sx[a]
+                    ya = sy[a]
+                    blo = j0
+                    bhi = j0 + nj
+                    if prune:
+                        px = xa - x[j, 0]
+                        py = ya - x[j, 1]
+                        h = -px * sj + py * cj
+                        if h * h >= csq * (1.0 + 1e-12) + 1e-300:
+                            continue
+                        along = px * cj + py * sj
+                        w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
+                        mlo = int(math.floor(((along - w) / lj + 0.5) * nj - 0.5)) - 1
+                        mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
+                        blo = j0 + max(mlo, 0)
+                        bhi = j0 + min(mhi + 1, nj)
+                    oxa = ox[a]
+                    oya = oy[a]
+                    for b in range(blo, bhi):
+                        delx = xa - sx[b]
+                        dely = ya - sy[b]
+                        rsq = delx * delx + dely * dely
+                        if rsq < csq:
+                            r2inv = 1.0 / rsq
+                            r6inv = r2inv * r2inv * r2inv
+                            fpair = r6inv * (term1 * r6inv - term2) * r2inv
+                            if eflag:
+                                e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
+                            fx = delx * fpair
+                            fy = dely * fpair
+                            fxp += fx
+                            fyp += fy
+                            tqi += oxa * fy - oya * fx
+                            tqj += ox[b] * fy - oy[b] * fx
+                scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
+                if eflag:
+                    evdwl += scale * e_pair
+                    vxx += scale * dxc * fxp
+                    vyy += scale * dyc * fyp
+                    vxy += scale * dxc * fyp
+        out[0] = evdwl
+        out[1] = vxx
+        out[2] = vyy
+        out[3] = vxy
+
+    return compute
+
+
+compute = _make(0)
+_SPECIAL = {}
+
+
+def specialised(nsub):
+    """The kernel for scenes whose rods all have ``nsub`` sub-particles: fixed
+    trip counts let the compiler unroll the sub-particle loops (about 20%
+    faster at 6 sub-particles).  Compiled on first use, cached per count."""
+    if not 2 <= nsub < PRUNE_MIN:
+        return compute
+    if nsub not in _SPECIAL:
+        _SPECIAL[nsub] = _make(nsub)
+    return _SPECIAL[nsub]

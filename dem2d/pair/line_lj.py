@@ -56,6 +56,24 @@ class PairLineLJ(Pair):
         self.check_coeffs()
         self.cutsq = self.cut ** 2
         self.cutsubsq = self.cutsub ** 2
+        self._choose_kernel()
+
+    def _choose_kernel(self):
+        """The specialised kernel when every rod has the same number of
+        sub-particles (monodisperse scenes), else the general one."""
+        from mpi4py import MPI
+        from ..jit import compile_first
+        sim = self.sim
+        atom = sim.atom
+        n = atom.nlocal
+        lengths = atom.avec.property("length", n)
+        counts = np.where(atom.line[:n] >= 0,
+                          (lengths / self.subsize[atom.type[:n]]).astype(np.int64) + 1, 1)
+        lo = sim.world.allreduce(int(counts.min()) if n else 1 << 30, op=MPI.MIN)
+        hi = sim.world.allreduce(int(counts.max()) if n else 0, op=MPI.MAX)
+        self.kernel = kernel.specialised(lo) if lo == hi else kernel.compute
+        if self.kernel is not kernel.compute:
+            compile_first(sim, self.kernel, lambda: self._call(self.kernel, 0, 0, False))
 
     def centre_cutoff(self):
         return self.cut.copy()
@@ -71,15 +89,17 @@ class PairLineLJ(Pair):
             raise DemError("Two line/lj sub-particles are at zero distance at step "
                            f"{self.sim.update.ntimestep}", collective=False) from None
 
-    def _compute(self, eflag):
+    def _call(self, fn, nlocal, nall, eflag):
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
-        avec = atom.avec
-        kernel.compute(atom.x, atom.f, atom.torque, atom.line, avec.length,
-                       avec.theta, atom.type, atom.nlocal, atom.nall, nb.neigh,
-                       nb.firstneigh, nb.numneigh, sim.force.newton_pair,
-                       self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
-                       self.subsize, eflag, self.out)
+        fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
+           atom.type, nlocal, nall, nb.neigh, nb.firstneigh, nb.numneigh,
+           sim.force.newton_pair, self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
+           self.subsize, eflag, self.out)
+
+    def _compute(self, eflag):
+        atom = self.sim.atom
+        self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
         if eflag:
             self.eng_vdwl = self.out[0]
             self.virial[:] = self.out[1:4]
