@@ -78,6 +78,8 @@ fix 3 all pour 4 1 7 region feed length one 1.0
 run 2
 """
 
+# two rod lengths, so that line/lj compiles its general kernel (a scene whose
+# rods all have one sub-particle count gets a specialisation on first use)
 WARMUP_DATA = """dem2d warm-up scene
 
 3 atoms
@@ -98,7 +100,7 @@ Lines
 
 1 0.5 1.0 1.5 1.0
 2 0.5 1.6 1.5 1.6
-3 4.0 3.5 4.0 4.5
+3 4.0 3.7 4.0 4.3
 """
 
 
