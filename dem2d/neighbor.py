@@ -5,6 +5,8 @@ check``; with ``check yes`` only when some rod moved more than half the skin
 since the last build (for granular styles: some rod end, counting rotation).
 """
 
+import math
+
 import numpy as np
 
 from .errors import DemError
@@ -159,24 +161,27 @@ class Neighbor:
         if dbox > 0.0:
             # images of rods moved with the box: the pair budget shrinks
             trigger = max(0.5 * (self.skin - dbox), 0.0)
-        flag = self.sim.world.allreduce(int(dmax > trigger * trigger))
+        flag = int(dmax > trigger * trigger)
+        if self.sim.nprocs > 1:
+            flag = self.sim.world.allreduce(flag)
         if flag and self.ago == max(self.every, self.delay):
             self.ndanger += 1
         return bool(flag)
 
     def _box_state(self):
         dom = self.sim.domain
-        return np.array([dom.boxlo[0], dom.boxlo[1], dom.prd[0], dom.prd[1], dom.xy])
+        lo, hi = dom.boxlo, dom.boxhi
+        return (float(lo[0]), float(lo[1]), float(hi[0] - lo[0]), float(hi[1] - lo[1]),
+                float(dom.xy))
 
     def _box_motion(self):
         """Largest change of a periodic image offset (a, b edge vectors) since
         the last build (0 for a box that did not change)."""
-        if self.boxhold is None:
+        now = self._box_state()
+        if self.boxhold is None or now == self.boxhold:
             return 0.0
-        d = self._box_state() - self.boxhold
-        if not d.any():
-            return 0.0
-        return float(abs(d[2]) + np.hypot(d[3], d[4]))
+        d = [a - b for a, b in zip(now, self.boxhold)]
+        return abs(d[2]) + math.hypot(d[3], d[4])
 
     def build(self):
         """Rebuild the half list from the current owned and ghost centres."""
