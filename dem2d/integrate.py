@@ -50,6 +50,9 @@ class Verlet:
             sim.domain.pbc()
             sim.modify.call("setup_pre_exchange")      # fix balance
             sim.comm.exchange()
+            if sim.atom.sortfreq > 0:                   # as LAMMPS's Verlet::setup
+                sim.atom.sort()
+                sim.atom.schedule_sort(update.ntimestep)
             sim.comm.borders()
             sim.neighbor.build()
         self.force_compute(update.ntimestep, setup=True)
