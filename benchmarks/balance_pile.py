@@ -55,7 +55,7 @@ def main():
     if args.quick:
         size = dict(lx=200, ly=150, hy=50, n=700, settle=100, steps=300)
     else:
-        size = dict(lx=400, ly=450, hy=150, n=4500, settle=1000, steps=3000)
+        size = dict(lx=400, ly=450, hy=150, n=3600, settle=1000, steps=3000)
     rep = common.Report(NAME, "Load balance: granular pile on 2 ranks, before/after "
                         "`balance`", args, "python benchmarks/balance_pile.py")
     rep.add(f"Scene: {size['n']} granular rods (length 5, thickness 1) created in the "
