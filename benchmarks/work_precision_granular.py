@@ -5,7 +5,7 @@ Scene: frictional rods (``random_rods(N, 5.0, 0.3)``, N = 500, thickness 1,
 T = 10, the coefficients of ``headtohead_granular.py``:
 ``pair_style line/gran/hooke/history 1e4 NULL 10 NULL 0.5 1``) falling under
 gravity (g = 10) onto a frictional floor (``fix wall/gran``, same law), x
-periodic.  Over the simulated time T_END = 20 contact times t_c the rods
+periodic.  Over the simulated time T_END = 5 contact times t_c the rods
 collide with each other and the first ones land.  Every run covers exactly
 the same simulated time (a whole number of steps of each dt).  dem2d only: LAMMPS has no
 frictional rod style to run the same script (its body rods are compared in
@@ -18,7 +18,10 @@ at t_c/2560:
   between timesteps, so this is the error of the dissipated energy too);
 * wall time: the run's ``Loop time``.
 
-The order is the least-squares slope of log(error) against log(dt).  Contacts
+The order is the least-squares slope of log(error) against log(dt).  Keep
+T_END short: collisions amplify differences exponentially (``--time 20``
+shows the position error levelling off at ~1e-2 for dt <= t_c/80, set by
+the chaos of the collision sequence, not by the integrator).  Contacts
 switch on with a kink in the force (Hooke: F = Kn delta from delta = 0), the
 friction spring is integrated with a first-order update, and the damping uses
 half-step velocities, so the order can be below velocity Verlet's 2.
@@ -46,7 +49,7 @@ REF_FRACTION = 2560
 def extra_args(ap):
     ap.add_argument("--rods", type=int, default=None, help="number of rods (default 500)")
     ap.add_argument("--time", type=int, default=None,
-                    help="simulated time in contact times t_c (default 20)")
+                    help="simulated time in contact times t_c (default 5)")
 
 
 def script(data, dt, steps, dump):
@@ -85,7 +88,7 @@ def main():
     args = common.parse_args(__doc__.split("\n")[0], extra_args)
     quick = args.quick
     n = args.rods or (100 if quick else 500)
-    ntc = args.time or (2 if quick else 20)
+    ntc = args.time or (2 if quick else 5)
     rep = common.Report(NAME, "Work-precision: frictional granular rods, error against "
                         "wall time", args, "python benchmarks/work_precision_granular.py")
     with common.Workdir(args.keep) as work:
