@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
-from .line_gran import DEEP, _closest, _crossing, _ends
+from .line_gran import DEEP, _crossing, _ends, term_weight, vertex_segment, vertex_vertex
 
 COLUMNS = ("id1", "id2", "type1", "type2", "x", "y", "nx", "ny", "fn", "ft", "fx",
            "fy", "overlap", "slide", "power", "energy", "x1", "y1", "x2", "y2")
@@ -82,20 +82,12 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     phivv[p, q] = 0.0
                     if crossed:
                         continue
-                    dx = a[p, 0] - b[q, 0]
-                    dy = a[p, 1] - b[q, 1]
-                    e2 = dx * dx + dy * dy
-                    if e2 >= rsq:
-                        continue
-                    if e2 == 0.0:
-                        crossed = True
-                        continue
-                    e = math.sqrt(e2)
-                    phi, fel, poly = elastic(rsum - e, model, kn, sqrt_reff)
+                    phi, fx, fy, crossed = vertex_vertex(a, b, p, q, rsum, rsq, model,
+                                                         kn, sqrt_reff)
                     phivv[p, q] = phi
                     energy -= phi
-                    fxp -= fel * dx / e
-                    fyp -= fel * dy / e
+                    fxp += fx
+                    fyp += fy
             nterm = 0
             wsum = 0.0
             cxs = 0.0
@@ -108,24 +100,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
             for k in range(4):
                 if crossed:
                     break
-                if k < 2:
-                    px = a[k, 0]
-                    py = a[k, 1]
-                    ex = b[1, 0] - b[0, 0]
-                    ey = b[1, 1] - b[0, 1]
-                    qx, qy = _closest(px, py, b[0, 0], b[0, 1], ex, ey,
-                                      ex * ex + ey * ey)
-                    pix, piy, pjx, pjy = px, py, qx, qy
-                    vvsum = phivv[k, 0] + phivv[k, 1]
-                else:
-                    px = b[k - 2, 0]
-                    py = b[k - 2, 1]
-                    ex = a[1, 0] - a[0, 0]
-                    ey = a[1, 1] - a[0, 1]
-                    qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey,
-                                      ex * ex + ey * ey)
-                    pix, piy, pjx, pjy = qx, qy, px, py
-                    vvsum = phivv[0, k - 2] + phivv[1, k - 2]
+                pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
                 dx = pix - pjx
                 dy = piy - pjy
                 d2 = dx * dx + dy * dy
@@ -140,11 +115,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 ny = dy / d
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
                 energy += phi
-                w = 1.0 - 0.5 * vvsum / phi
-                if w < 0.0:
-                    w = 0.0
-                elif w > 1.0:
-                    w = 1.0
+                w = term_weight(vvsum, phi)
                 cx = pix - nx * (ri - 0.5 * delta)
                 cy = piy - ny * (ri - 0.5 * delta)
                 vrx = (v[i, 0] - omega[i] * (cy - yi)) - (v[j, 0] - omega[j] * (cy - yj))

@@ -56,6 +56,49 @@ def _crossing(a, b):
         ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0))
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def vertex_vertex(a, b, p, q, rsum, rsq, model, kn, sqrt_reff):
+    """Term (a_p, b_q): (phi, fx, fy, coincident), fx fy the force on rod i;
+    zero outside the contact distance."""
+    dx = a[p, 0] - b[q, 0]
+    dy = a[p, 1] - b[q, 1]
+    e2 = dx * dx + dy * dy
+    if e2 >= rsq:
+        return 0.0, 0.0, 0.0, False
+    if e2 == 0.0:
+        return 0.0, 0.0, 0.0, True
+    e = math.sqrt(e2)
+    phi, fel, _ = elastic(rsum - e, model, kn, sqrt_reff)
+    return phi, -fel * dx / e, -fel * dy / e, False
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def vertex_segment(a, b, k, phivv):
+    """Term k (0, 1: vertex a_k on segment B; 2, 3: vertex b_(k-2) on segment A):
+    (pix, piy, pjx, pjy, vvsum), its points on rod i and on rod j and the
+    energy of the two vertex-vertex terms of its vertex."""
+    if k < 2:
+        px = a[k, 0]
+        py = a[k, 1]
+        ex = b[1, 0] - b[0, 0]
+        ey = b[1, 1] - b[0, 1]
+        qx, qy = _closest(px, py, b[0, 0], b[0, 1], ex, ey, ex * ex + ey * ey)
+        return px, py, qx, qy, phivv[k, 0] + phivv[k, 1]
+    px = b[k - 2, 0]
+    py = b[k - 2, 1]
+    ex = a[1, 0] - a[0, 0]
+    ey = a[1, 1] - a[0, 1]
+    qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey, ex * ex + ey * ey)
+    return qx, qy, px, py, phivv[0, k - 2] + phivv[1, k - 2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def term_weight(vvsum, phi):
+    """Damping and friction weight of a vertex-segment term, in [0, 1]."""
+    w = 1.0 - 0.5 * vvsum / phi
+    return 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)
+
+
 @njit(cache=True, error_model="numpy")
 def rod_ends(x, line, blen, btheta, nall):
     """(end1x, end1y, end2x, end2y, half length) of every rod, owned and ghost."""
@@ -149,20 +192,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     phivv[p, q] = 0.0
                     if crossed:
                         continue
-                    dx = a[p, 0] - b[q, 0]
-                    dy = a[p, 1] - b[q, 1]
-                    e2 = dx * dx + dy * dy
-                    if e2 >= rsq:
-                        continue
-                    if e2 == 0.0:
-                        crossed = True
-                        continue
-                    e = math.sqrt(e2)
-                    phi, fel, poly = elastic(rsum - e, model, kn, sqrt_reff)
+                    phi, fx, fy, crossed = vertex_vertex(a, b, p, q, rsum, rsq, model,
+                                                         kn, sqrt_reff)
                     phivv[p, q] = phi
                     epair -= phi
-                    fx = -fel * dx / e
-                    fy = -fel * dy / e
                     fxp += fx
                     fyp += fy
                     tqi += (a[p, 0] - xi) * fy - (a[p, 1] - yi) * fx
@@ -171,24 +204,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             for k in range(4):
                 if crossed:
                     break
-                if k < 2:
-                    px = a[k, 0]
-                    py = a[k, 1]
-                    ex = b[1, 0] - b[0, 0]
-                    ey = b[1, 1] - b[0, 1]
-                    qx, qy = _closest(px, py, b[0, 0], b[0, 1], ex, ey,
-                                      ex * ex + ey * ey)
-                    pix, piy, pjx, pjy = px, py, qx, qy
-                    vvsum = phivv[k, 0] + phivv[k, 1]
-                else:
-                    px = b[k - 2, 0]
-                    py = b[k - 2, 1]
-                    ex = a[1, 0] - a[0, 0]
-                    ey = a[1, 1] - a[0, 1]
-                    qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey,
-                                      ex * ex + ey * ey)
-                    pix, piy, pjx, pjy = qx, qy, px, py
-                    vvsum = phivv[0, k - 2] + phivv[1, k - 2]
+                pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
                 dx = pix - pjx
                 dy = piy - pjy
                 d2 = dx * dx + dy * dy
@@ -212,11 +228,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 noverlap += 1
                 if delta / rsum > maxover:
                     maxover = delta / rsum
-                w = 1.0 - 0.5 * vvsum / phi
-                if w < 0.0:
-                    w = 0.0
-                elif w > 1.0:
-                    w = 1.0
+                w = term_weight(vvsum, phi)
                 # contact point: middle of the overlap along n
                 cx = pix - nx * (ri - 0.5 * delta)
                 cy = piy - ny * (ri - 0.5 * delta)
