@@ -7,8 +7,9 @@ cache is announced, since compiling takes a while.  Every kernel must be
 reached by one of the warm-up scenes below (tests/test_jit.py checks it).
 
 Numba invalidates a cached kernel when its own file changes, not when a helper
-it inlines from another file does (``gran_contact``, ``tally``): after editing
-one of those in a source checkout, clear ``dem2d/kernels/__pycache__``.
+it inlines from another file does (``gran_contact``, ``tally``, the term
+functions of ``line_gran``): after editing one of those in a source checkout,
+clear ``dem2d/kernels/__pycache__``.
 """
 
 import importlib
