@@ -141,6 +141,7 @@ def _random(sim, opts, lo, hi, wrap):
     theta = np.zeros(total)
     length = np.zeros(total)
     x[:nold], theta[:nold], length[:nold] = old_x, old_t, old_l
+    radius = np.full(total, 0.5 * dmin)
     # centres closer than (l_i + l_j)/2 + D: one cell of the grid at most
     reach = max(float(opts["lmax"]), float(old_l.max(initial=0.0))) + dmin
     span = hi - lo
@@ -163,8 +164,8 @@ def _random(sim, opts, lo, hi, wrap):
         cand[:, 0:2] = lo + span * rng.random((batch, 2))
         cand[:, 2] = rng.uniform(-np.pi, np.pi, batch)
         cand[:, 3] = _lengths(rng, opts, batch)
-        nacc, used = kernel.place(cand, total, x, theta, length, nacc, head, nxt,
-                                  lo, csize, nc, wrap, sim.domain.prd.copy(), dmin,
+        nacc, used = kernel.place(cand, total, x, theta, length, radius, nacc, head,
+                                  nxt, lo, csize, nc, wrap, sim.domain.prd.copy(), dmin,
                                   lo, hi, inside)
         tried += used
     return x[nold:], theta[nold:], length[nold:]

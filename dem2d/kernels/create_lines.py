@@ -23,17 +23,65 @@ def insert(k, x, head, nxt, glo, csize, nc):
 
 
 @njit(cache=True)
-def place(cand, nwant, x, theta, length, nacc, head, nxt, glo, csize, nc, wrap, prd,
-          dmin, inside_lo, inside_hi, check_inside):
+def free(xc, yc, c, s, h, rad, x, theta, length, radius, head, nxt, glo, csize,
+         nc, wrap, prd, touching):
+    """True when the stadium (centre, direction (c, s), half length h, radius
+    rad) keeps the contact distance rad + radius[j] from every rod j in the
+    grid (minimum image in the ``wrap`` dimensions); with ``touching``, a
+    segment exactly at that distance counts as overlapping (LAMMPS's fix pour)."""
+    ax = xc - h * c
+    ay = yc - h * s
+    bx = xc + h * c
+    by = yc + h * s
+    ix, iy = _cell(xc, yc, glo, csize, nc)
+    for oy in range(-1, 2):
+        jy = iy + oy
+        if wrap[1]:
+            jy %= nc[1]
+        elif jy < 0 or jy >= nc[1]:
+            continue
+        for ox in range(-1, 2):
+            jx = ix + ox
+            if wrap[0]:
+                jx %= nc[0]
+            elif jx < 0 or jx >= nc[0]:
+                continue
+            j = head[jy * nc[0] + jx]
+            while j >= 0:
+                ddx = x[j, 0] - xc
+                ddy = x[j, 1] - yc
+                if wrap[0]:
+                    ddx -= prd[0] * math.floor(ddx / prd[0] + 0.5)
+                if wrap[1]:
+                    ddy -= prd[1] * math.floor(ddy / prd[1] + 0.5)
+                hj = 0.5 * length[j]
+                rsum = rad + radius[j]
+                reach = h + hj + rsum
+                if ddx * ddx + ddy * ddy < reach * reach:
+                    cj = math.cos(theta[j])
+                    sj = math.sin(theta[j])
+                    px = xc + ddx
+                    py = yc + ddy
+                    d2 = segment_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
+                                       px + hj * cj, py + hj * sj)
+                    if d2 < rsum * rsum or (touching and d2 == rsum * rsum):
+                        return False
+                j = nxt[j]
+    return True
+
+
+@njit(cache=True)
+def place(cand, nwant, x, theta, length, radius, nacc, head, nxt, glo, csize, nc,
+          wrap, prd, dmin, inside_lo, inside_hi, check_inside):
     """Try candidates (rows x, y, theta, length) in order; accepted rods are
     appended to x/theta/length from index ``nacc`` and to the grid.
 
     A candidate is kept when its segment is at least ``dmin`` from every rod
-    already kept (periodic minimum image in ``wrap`` dimensions) and, in
+    already kept (periodic minimum image in ``wrap`` dimensions; ``radius``
+    holds dmin/2 for every rod) and, in
     dimensions with ``check_inside``, its segment lies within
     [inside_lo + dmin/2, inside_hi - dmin/2].  Returns (nacc, candidates used).
     """
-    d2min = dmin * dmin
     half_d = 0.5 * dmin
     used = 0
     for k in range(cand.shape[0]):
@@ -54,52 +102,13 @@ def place(cand, nwant, x, theta, length, nacc, head, nxt, glo, csize, nc, wrap, 
                     ok = False
         if not ok:
             continue
-        ax = xc - h * c
-        ay = yc - h * s
-        bx = xc + h * c
-        by = yc + h * s
-        ix, iy = _cell(xc, yc, glo, csize, nc)
-        for oy in range(-1, 2):
-            if not ok:
-                break
-            jy = iy + oy
-            if wrap[1]:
-                jy %= nc[1]
-            elif jy < 0 or jy >= nc[1]:
-                continue
-            for ox in range(-1, 2):
-                if not ok:
-                    break
-                jx = ix + ox
-                if wrap[0]:
-                    jx %= nc[0]
-                elif jx < 0 or jx >= nc[0]:
-                    continue
-                j = head[jy * nc[0] + jx]
-                while j >= 0:
-                    ddx = x[j, 0] - xc
-                    ddy = x[j, 1] - yc
-                    if wrap[0]:
-                        ddx -= prd[0] * math.floor(ddx / prd[0] + 0.5)
-                    if wrap[1]:
-                        ddy -= prd[1] * math.floor(ddy / prd[1] + 0.5)
-                    reach = h + 0.5 * length[j] + dmin
-                    if ddx * ddx + ddy * ddy < reach * reach:
-                        hj = 0.5 * length[j]
-                        cj = math.cos(theta[j])
-                        sj = math.sin(theta[j])
-                        px = xc + ddx
-                        py = yc + ddy
-                        if segment_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
-                                     px + hj * cj, py + hj * sj) < d2min:
-                            ok = False
-                            break
-                    j = nxt[j]
-        if ok:
-            x[nacc, 0] = xc
-            x[nacc, 1] = yc
-            theta[nacc] = cand[k, 2]
-            length[nacc] = cand[k, 3]
-            insert(nacc, x, head, nxt, glo, csize, nc)
-            nacc += 1
+        if not free(xc, yc, c, s, h, half_d, x, theta, length, radius, head, nxt,
+                    glo, csize, nc, wrap, prd, False):
+            continue
+        x[nacc, 0] = xc
+        x[nacc, 1] = yc
+        theta[nacc] = cand[k, 2]
+        length[nacc] = cand[k, 3]
+        insert(nacc, x, head, nxt, glo, csize, nc)
+        nacc += 1
     return nacc, used

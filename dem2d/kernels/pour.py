@@ -4,54 +4,7 @@ import math
 
 from numba import njit
 
-from .create_lines import _cell, insert
-from .geometry import segment_dist2
-
-
-@njit(cache=True)
-def _free(xc, yc, c, s, h, rad, x, theta, length, radius, head, nxt, glo, csize,
-          nc, wrap, prd):
-    """True when the stadium (centre, direction (c, s), half length h, radius
-    rad) keeps at least the contact distance from every rod in the grid
-    (minimum image in the ``wrap`` dimensions)."""
-    ax = xc - h * c
-    ay = yc - h * s
-    bx = xc + h * c
-    by = yc + h * s
-    ix, iy = _cell(xc, yc, glo, csize, nc)
-    for oy in range(-1, 2):
-        jy = iy + oy
-        if wrap[1]:
-            jy %= nc[1]
-        elif jy < 0 or jy >= nc[1]:
-            continue
-        for ox in range(-1, 2):
-            jx = ix + ox
-            if wrap[0]:
-                jx %= nc[0]
-            elif jx < 0 or jx >= nc[0]:
-                continue
-            j = head[jy * nc[0] + jx]
-            while j >= 0:
-                ddx = x[j, 0] - xc
-                ddy = x[j, 1] - yc
-                if wrap[0]:
-                    ddx -= prd[0] * math.floor(ddx / prd[0] + 0.5)
-                if wrap[1]:
-                    ddy -= prd[1] * math.floor(ddy / prd[1] + 0.5)
-                hj = 0.5 * length[j]
-                rsum = rad + radius[j]
-                reach = h + hj + rsum
-                if ddx * ddx + ddy * ddy < reach * reach:
-                    cj = math.cos(theta[j])
-                    sj = math.sin(theta[j])
-                    px = xc + ddx
-                    py = yc + ddy
-                    if segment_dist2(ax, ay, bx, by, px - hj * cj, py - hj * sj,
-                                     px + hj * cj, py + hj * sj) <= rsum * rsum:
-                        return False
-                j = nxt[j]
-    return True
+from .create_lines import free, insert
 
 
 @njit(cache=True)
@@ -86,8 +39,8 @@ def place(height, lens, k, pool, theta_fixed, use_fixed, rad, xlo, xhi, clip,
                 xc = xlo + ext + u * span
             else:
                 xc = xlo + u * (xhi - xlo)
-            if _free(xc, yc, c, s, h, rad, x, theta, length, radius, head, nxt, glo,
-                     csize, nc, wrap, prd):
+            if free(xc, yc, c, s, h, rad, x, theta, length, radius, head, nxt, glo,
+                    csize, nc, wrap, prd, True):
                 x[nnear, 0] = xc
                 x[nnear, 1] = yc
                 theta[nnear] = th
