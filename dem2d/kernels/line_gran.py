@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
-from .tally import apply_pair
+from .tally import apply_pair, tally_energy_virial
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -147,12 +147,9 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
-    evdwl = 0.0
+    out[:4] = 0.0
     noverlap = 0
     maxover = 0.0
-    vxx = 0.0
-    vyy = 0.0
-    vxy = 0.0
     ncross = 0
     for i in range(nlocal):
         hi = _ends(ends, i, a)
@@ -264,14 +261,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 continue
             scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, tqj, newton, nlocal)
             if eflag:
-                evdwl += scale * epair
-                vxx += scale * dxc * fxp
-                vyy += scale * dyc * fyp
-                vxy += scale * dxc * fyp
-    out[0] = evdwl
-    out[1] = vxx
-    out[2] = vyy
-    out[3] = vxy
+                tally_energy_virial(out, scale, epair, dxc, dyc, fxp, fyp)
     out[4] = noverlap
     out[5] = maxover
     flags[0] = ncross

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .tally import apply_pair
+from .tally import apply_pair, tally_energy_virial
 
 PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
 
@@ -76,10 +76,7 @@ def _make(nsub):
         """
         dnum, dfirst, ox, oy, sx, sy = discretize(x, line, blen, btheta, atype,
                                                   subsize, nall)
-        evdwl = 0.0
-        vxx = 0.0
-        vyy = 0.0
-        vxy = 0.0
+        out[:4] = 0.0
         for i in range(nlocal):
             ti = atype[i]
             i0 = dfirst[i]
@@ -145,14 +142,7 @@ def _make(nsub):
                             tqj += ox[b] * fy - oy[b] * fx
                 scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
                 if eflag:
-                    evdwl += scale * e_pair
-                    vxx += scale * dxc * fxp
-                    vyy += scale * dyc * fyp
-                    vxy += scale * dxc * fyp
-        out[0] = evdwl
-        out[1] = vxx
-        out[2] = vyy
-        out[3] = vxy
+                    tally_energy_virial(out, scale, e_pair, dxc, dyc, fxp, fyp)
 
     return compute
 

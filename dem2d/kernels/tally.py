@@ -1,4 +1,5 @@
-"""Adding one pair's force and torque to both rods (Newton's third law)."""
+"""Adding one pair's force and torque to both rods (Newton's third law), and
+its energy and virial to the pair style's totals."""
 
 from numba import njit
 
@@ -19,3 +20,13 @@ def apply_pair(f, torque, i, j, fx, fy, tq_i, tq_j, newton, nlocal):
         torque[j] += tq_j
         return 1.0
     return 0.5
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def tally_energy_virial(out, scale, energy, dxc, dyc, fx, fy):
+    """out[0] += energy, out[1:4] += centre virial xx, yy, xy of the force
+    (fx, fy) on the rod at separation (dxc, dyc), all weighted by ``scale``."""
+    out[0] += scale * energy
+    out[1] += scale * dxc * fx
+    out[2] += scale * dyc * fy
+    out[3] += scale * dxc * fy
