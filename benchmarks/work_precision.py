@@ -91,6 +91,30 @@ def slope(dts, errs):
     return float(np.polyfit(x, y, 1)[0])
 
 
+def plot_error_vs_time(rep, series, title, alt):
+    """The work-precision figure: max position error and energy error against
+    the run's wall time, one curve per (label, marker, runs, point labels)."""
+    plt = common.pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, label in ((axes[0], "pos_err", "max position error"),
+                           (axes[1], "e_err", "|E - E_ref| per rod")):
+        for name, mk, runs, tags in series:
+            xs = [r["time"] for r in runs]
+            ys = [max(r[key], 1e-300) for r in runs]
+            ax.loglog(xs, ys, mk, label=name)
+            for x, y, tag in zip(xs, ys, tags):
+                ax.annotate(tag, (x, y), textcoords="offset points", xytext=(4, 4),
+                            fontsize=7)
+        ax.set_xlabel("wall time of the run [s]")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend()
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(rep.png, dpi=120)
+    rep.image(alt)
+
+
 def main():
     args = common.parse_args(__doc__.split("\n")[0], extra_args)
     quick = args.quick
@@ -190,26 +214,11 @@ def main():
                     f"{ratio(a['time'], b['time'])}.")
             rep.add()
 
-        plt = common.pyplot()
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for ax, key, label in ((axes[0], "pos_err", "max position error"),
-                               (axes[1], "e_err", "|E - E_ref| per rod")):
-            for prog, mk in zip(programs, ("o-", "s--")):
-                xs = [res[(prog, d)]["time"] for d in dts]
-                ys = [max(res[(prog, d)][key], 1e-300) for d in dts]
-                ax.loglog(xs, ys, mk, label=prog)
-                for x, y, d in zip(xs, ys, dts):
-                    ax.annotate(f"{d:g}", (x, y), textcoords="offset points",
-                                xytext=(4, 4), fontsize=7)
-            ax.set_xlabel("wall time of the run [s]")
-            ax.set_ylabel(label)
-            ax.grid(True, which="both", alpha=0.3)
-            ax.legend()
-        fig.suptitle(f"line/lj, {n} rods, t = {t_end:g}, cutsub = {cutsub:g} "
-                     "(labels: dt)")
-        fig.tight_layout()
-        fig.savefig(rep.png, dpi=120)
-        rep.image("error against wall time")
+        plot_error_vs_time(
+            rep, [(prog, mk, [res[(prog, d)] for d in dts], [f"{d:g}" for d in dts])
+                  for prog, mk in zip(programs, ("o-", "s--"))],
+            f"line/lj, {n} rods, t = {t_end:g}, cutsub = {cutsub:g} (labels: dt)",
+            "error against wall time")
     rep.save()
 
 

@@ -36,7 +36,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
 from common import fmt  # noqa: E402
 import headtohead_granular as hg  # noqa: E402
-from work_precision import pos_error, slope  # noqa: E402
+from work_precision import plot_error_vs_time, pos_error, slope  # noqa: E402
 
 from dem2d import rodgen  # noqa: E402
 
@@ -139,24 +139,10 @@ def main():
                     f"{slope(dts, ee):.2f}", f"{slope(dts[2:], ee[2:]):.2f}",
                     fmt(ref["time"])]],
                   "Measured convergence order (slope of log error against log dt):")
-        plt = common.pyplot()
-        fig, axes = plt.subplots(1, 2, figsize=(10, 4))
-        for ax, key, label in ((axes[0], "pos_err", "max position error"),
-                               (axes[1], "e_err", "|E - E_ref| per rod")):
-            xs = [res[d]["time"] for d in dts]
-            ys = [max(res[d][key], 1e-300) for d in dts]
-            ax.loglog(xs, ys, "o-", label="dem2d")
-            for x, y, k in zip(xs, ys, FRACTIONS):
-                ax.annotate(f"t_c/{k}", (x, y), textcoords="offset points",
-                            xytext=(4, 4), fontsize=7)
-            ax.set_xlabel("wall time of the run [s]")
-            ax.set_ylabel(label)
-            ax.grid(True, which="both", alpha=0.3)
-            ax.legend()
-        fig.suptitle(f"frictional rods falling onto a floor, {n} rods, t = {ntc} t_c")
-        fig.tight_layout()
-        fig.savefig(rep.png, dpi=120)
-        rep.image("error against wall time, granular rods")
+        plot_error_vs_time(rep, [("dem2d", "o-", [res[d] for d in dts],
+                                  [f"t_c/{k}" for k in FRACTIONS])],
+                           f"frictional rods falling onto a floor, {n} rods, t = {ntc} t_c",
+                           "error against wall time, granular rods")
     rep.save()
 
 
