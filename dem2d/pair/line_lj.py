@@ -66,9 +66,9 @@ class PairLineLJ(Pair):
         sim = self.sim
         atom = sim.atom
         n = atom.nlocal
-        lengths = atom.avec.property("length", n)
-        counts = np.where(atom.line[:n] >= 0,
-                          (lengths / self.subsize[atom.type[:n]]).astype(np.int64) + 1, 1)
+        avec = atom.avec
+        counts = kernel.discretize(atom.x, atom.line, avec.length, avec.theta, atom.type,
+                                   self.subsize, n)[0]
         lo = sim.world.allreduce(int(counts.min()) if n else 1 << 30, op=MPI.MIN)
         hi = sim.world.allreduce(int(counts.max()) if n else 0, op=MPI.MAX)
         self.kernel = kernel.specialised(lo) if lo == hi else kernel.compute
