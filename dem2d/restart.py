@@ -64,6 +64,7 @@ from mpi4py import MPI
 
 from .atom_vec_line import FIELDS_RESTART, layout
 from .errors import DemError
+from .files import remove_quietly, temporary_name
 
 FORMAT = "dem2d restart"
 VERSION = 1
@@ -299,7 +300,7 @@ def write_restart(sim, path):
     chunk = _chunk_rows()
     pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
     folder = os.path.dirname(os.path.abspath(path))
-    tmp = os.path.join(folder, f".{os.path.basename(path)}.tmp{os.getpid()}")
+    tmp = temporary_name(path)
     fh, err = None, None
     if me == 0:
         err = _space_check(path, folder, tables)
@@ -318,7 +319,7 @@ def write_restart(sim, path):
             err = f"Cannot write restart file {path}: {_one_line(exc)}"
             if fh is not None:
                 fh.close()
-                _remove(tmp)
+                remove_quietly(tmp)
             fh = None
     err = world.bcast(err)
     if err:
@@ -337,7 +338,7 @@ def write_restart(sim, path):
                 fh.close()
             except (OSError, RuntimeError):
                 pass
-        _remove(tmp)
+        remove_quietly(tmp)
         raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
                        collective=False)
     world.Barrier()
@@ -377,13 +378,6 @@ def _stream(sim, fh, table, chunk, pause):
             if pause:
                 fh.flush()
                 time.sleep(pause)
-
-
-def _remove(path):
-    try:
-        os.remove(path)
-    except OSError:
-        pass
 
 
 def _space_check(path, folder, tables):

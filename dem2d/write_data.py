@@ -9,11 +9,10 @@ renamed over the target.  Coefficient sections are not written (the pair
 styles' coefficients are script commands; ``nocoeff`` is accepted).
 """
 
-import os
-
 import numpy as np
 
 from .errors import DemError
+from .files import write_atomic
 
 
 
@@ -79,13 +78,4 @@ def _write(sim, path, t):
     out.append("\nVelocities\n\n")
     out += [f"{a} {vx:.17g} {vy:.17g} 0 0 0 {w:.17g}\n"
             for a, (vx, vy, w) in zip(tag.tolist(), t[:, 13:16].tolist())]
-    folder = os.path.dirname(os.path.abspath(path))
-    tmp = os.path.join(folder, f".{os.path.basename(path)}.tmp{os.getpid()}")
-    try:
-        with open(tmp, "w") as fh:
-            fh.write("".join(out))
-        os.replace(tmp, path)
-    except OSError:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    write_atomic(path, "".join(out))

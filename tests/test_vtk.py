@@ -81,7 +81,7 @@ def test_vtu_frames_read_by_vtk(run):
         reader.SetFileName(str(work / "out" / f"rods_{step}.vtu"))
         reader.Update()
         _check_frame(reader.GetOutput(), frame, scene)
-    assert not list((work / "out").glob("*.tmp"))
+    assert not list((work / "out").glob("*.tmp*"))
 
 
 def test_pvd_lists_every_frame_with_time(run):

@@ -18,6 +18,7 @@ import os
 import numpy as np
 
 from ..errors import DemError
+from ..files import write_atomic
 from ..registry import register
 
 INT_FIELDS = ("id", "type", "mol", "ix", "iy", "iz")
@@ -167,14 +168,9 @@ class DumpCustom:
         text = self.frame_text(step, data)
         if self.multifile:
             path = self.filename.replace("*", str(step))
-            tmp = path + ".tmp"
             try:
-                with open(tmp, "w") as fh:
-                    fh.write(text)
-                os.replace(tmp, path)
+                write_atomic(path, text)
             except OSError as exc:
-                if os.path.exists(tmp):
-                    os.remove(tmp)
                 raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                                collective=False)
             return

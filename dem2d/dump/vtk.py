@@ -26,6 +26,7 @@ import xml.sax.saxutils as xml
 import numpy as np
 
 from ..errors import DemError
+from ..files import remove_quietly, temporary_name, write_atomic
 from ..registry import register
 from .custom import DumpCustom
 
@@ -81,24 +82,6 @@ class DumpRods(DumpCustom):
         return self.sim.output.thermo.keyword_value("time")
 
 
-def _replace_atomic(path, text):
-    tmp = f"{path}.tmp"
-    try:
-        with open(tmp, "w") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except OSError:
-        _remove(tmp)
-        raise
-
-
-def _remove(path):
-    try:
-        os.remove(path)
-    except OSError:
-        pass
-
-
 @register("dump", "vtk")
 class DumpVTK(DumpRods):
     style = "vtk"
@@ -124,8 +107,7 @@ class DumpVTK(DumpRods):
         n = len(points) // 2
         mesh = meshio.Mesh(points, [("line", np.arange(2 * n).reshape(n, 2))],
                            cell_data={k: [v] for k, v in cells.items()})
-        tmp = os.path.join(os.path.dirname(path) or ".",
-                           f".{os.path.basename(path)}.tmp")
+        tmp = temporary_name(path)
         try:
             meshio.write(tmp, mesh, file_format="vtu")
             os.replace(tmp, path)
@@ -134,9 +116,9 @@ class DumpVTK(DumpRods):
                 self.series = [s for s in read_pvd(self.pvd) if s[0] < self.time()]
             self.series = [s for s in self.series if s[1] != rel]
             self.series.append((self.time(), rel))
-            _replace_atomic(self.pvd, self.pvd_text())
+            write_atomic(self.pvd, self.pvd_text())
         except OSError as exc:
-            _remove(tmp)
+            remove_quietly(tmp)
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
 
