@@ -77,7 +77,7 @@ def main():
     rows = []
     for label, (sec, _, nsteps, _), nl, f in zip(("uniform cuts (before)",
                                                    "after `balance`"), loops, nloc, imb):
-        rows.append([label, f"0 0.5 1" if label.startswith("uniform") else ycuts,
+        rows.append([label, "0 0.5 1" if label.startswith("uniform") else ycuts,
                      f"{nl[2]} / {nl[1]}", f, fmt(1e3 * sec / nsteps)])
     t0, t1 = (lp[0] / lp[2] for lp in loops)
     rep.table(["cuts", "y cuts", "rods per rank (min / max)", "imbalance factor",

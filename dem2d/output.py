@@ -1,8 +1,5 @@
 """Thermo output and the dump schedule (LAMMPS's Output + Thermo)."""
 
-import numpy as np
-from mpi4py import MPI
-
 from .errors import DemError
 
 HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
