@@ -87,7 +87,8 @@ def test_log_option_and_log_command(work):
 
 
 def test_progress_line_only_on_a_terminal(work):
-    script = SCRIPT.format(switch="").replace("run 60", "thermo 400\nrun 1500")
+    # long enough (a few seconds) for the line, redrawn every 1/4 s, to show
+    script = SCRIPT.format(switch="").replace("run 60", "thermo 4000\nrun 15000")
     master, slave = pty.openpty()
     (work / "in.log").write_text(script)
     env = dict(os.environ, PYTHONPATH=ROOT)
