@@ -5,7 +5,9 @@ whose centres left the subdomain; ``borders`` builds ghosts as a sequence of
 swaps (per dimension, per hop, left then right); ``forward_comm`` replays the
 swaps to refresh ghost x and theta (and v, omega with ``comm_modify vel yes``);
 ``reverse_comm`` replays them backwards to sum ghost forces and torques onto
-their owners.  One rank runs the same swaps, sending to itself without MPI.
+their owners.  One rank runs the same swaps, sending to itself without MPI;
+consecutive swaps to the rank itself are replayed by one kernel call, with no
+buffers (``SelfRun``).
 
 Triclinic boxes (tilt xy) are cut in fractional ("lamda") coordinates, as
 LAMMPS does: ``sublo``/``subhi`` are then lamda bounds, subdomains are slabs of
@@ -29,6 +31,7 @@ import numpy as np
 from mpi4py import MPI
 
 from .errors import DemError
+from .kernels import comm as kcomm
 
 
 class Swap:
@@ -43,6 +46,19 @@ class Swap:
         self.nrecv = nrecv
 
 
+class SelfRun:
+    """Consecutive swaps a rank sends to itself, as flat arrays, so that
+    forward and reverse comm replay them in one kernel call each."""
+    __slots__ = ("swaps", "sendlist", "start", "first", "pbc")
+
+    def __init__(self, swaps):
+        self.swaps = swaps
+        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
+        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
+        self.first = np.array([s.first for s in swaps], np.int64)
+        self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
+
+
 class Comm:
     def __init__(self, sim):
         self.sim = sim
@@ -55,6 +71,7 @@ class Comm:
         self.procgrid = None
         self.splits = None
         self.swaps = []
+        self.plan = []
         self.cutghost = 0.0
 
     # ---- commands --------------------------------------------------------
@@ -191,6 +208,7 @@ class Comm:
         atom.nghost = 0
         avec.clear_bonus()
         self.swaps = []
+        self.plan = []
         if self.nprocs == 1:
             return 0
         n = atom.nlocal
@@ -301,23 +319,54 @@ class Comm:
                 # next hop forwards what arrived from the opposite side:
                 # down what came from above (new[0]), up what came from below
                 cand_lo, cand_hi = new[0], new[1]
+        self.plan = self._make_plan()
+
+    def _make_plan(self):
+        """The swaps in order, runs of swaps to this rank itself merged into
+        one SelfRun each (the only kind on one rank)."""
+        me = self.cart.Get_rank()
+        plan, run = [], []
+        for sw in self.swaps:
+            if sw.sendproc == me and sw.recvproc == me:
+                run.append(sw)
+                continue
+            if run:
+                plan.append(SelfRun(run))
+                run = []
+            plan.append(sw)
+        if run:
+            plan.append(SelfRun(run))
+        return plan
 
     def forward_comm(self):
         """Refresh ghost x, theta (and v, omega if ghost velocities are on)."""
-        avec = self.sim.atom.avec
+        atom = self.sim.atom
+        avec = atom.avec
+        dom = self.sim.domain
         vel = self.ghost_velocity
+        lx, ly = dom.prd
+        for s in self.plan:
+            if isinstance(s, SelfRun) and not (vel and dom.deform_vremap):
+                kcomm.forward_self(atom.x, atom.v, atom.omega, atom.line, avec.theta,
+                                   s.sendlist, s.start, s.first, s.pbc, lx, ly,
+                                   dom.xy, vel)
+                continue
+            for sw in (s.swaps if isinstance(s, SelfRun) else (s,)):
+                self._forward_swap(sw, vel)
+
+    def _forward_swap(self, s, vel):
+        avec = self.sim.atom.avec
         if vel:
-            pack, unpack = avec.pack_comm_vel, avec.unpack_comm_vel
+            buf = avec.pack_comm_vel(s.sendlist, self.shift(s.pbc),
+                                     self.vshift(s.pbc, s.sendlist))
         else:
-            pack, unpack = avec.pack_comm, avec.unpack_comm
-        for s in self.swaps:
+            buf = avec.pack_comm(s.sendlist, self.shift(s.pbc))
+        rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
+        if s.nrecv:
             if vel:
-                buf = pack(s.sendlist, self.shift(s.pbc), self.vshift(s.pbc, s.sendlist))
+                avec.unpack_comm_vel(s.first, rbuf)
             else:
-                buf = pack(s.sendlist, self.shift(s.pbc))
-            rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
-            if s.nrecv:
-                unpack(s.first, rbuf)
+                avec.unpack_comm(s.first, rbuf)
 
     def ghost_cutoffs(self):
         """Ghost cutoff per dimension in the units of sublo/subhi."""
@@ -365,8 +414,12 @@ class Comm:
 
     def reverse_comm(self):
         """Sum ghost forces and torques back onto the atoms they are images of."""
-        avec = self.sim.atom.avec
-        for s in reversed(self.swaps):
+        atom = self.sim.atom
+        avec = atom.avec
+        for s in reversed(self.plan):
+            if isinstance(s, SelfRun):
+                kcomm.reverse_self(atom.f, atom.torque, s.sendlist, s.start, s.first)
+                continue
             buf = avec.pack_reverse(s.first, s.nrecv)
             rbuf = self._exchange_known(buf, s.recvproc, s.sendproc,
                                         len(s.sendlist), 50)

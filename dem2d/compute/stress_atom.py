@@ -192,8 +192,9 @@ def pair_forces(sim, pair):
     if isinstance(pair, PairLineLJ):
         lj_kernel.compute(x, f, torque, line, avec.length, avec.theta, atype,
                           npair, len(idx), neigh, first, ones, False, pair.cutsq,
-                          pair.cutsubsq, pair.epsilon, pair.sigma, pair.subsize,
-                          False, np.zeros(4))
+                          pair.cutsubsq, pair.epsilon, pair.sigma, False, np.zeros(4),
+                          *lj_kernel.subparticles(line, avec.length, atype, pair.subsize,
+                                                  len(idx)))
     elif isinstance(pair, PairLineGran):
         if pair.history:
             pair.store.prepare()

@@ -39,3 +39,38 @@ def unpack_reverse(f, torque, sendlist, buf):
         f[j, 0] += buf[k, 0]
         f[j, 1] += buf[k, 1]
         torque[j] += buf[k, 2]
+
+
+@njit(cache=True, error_model="numpy")
+def forward_self(x, v, omega, line, btheta, sendlist, start, first, pbc, lx, ly, xy,
+                 vel):
+    """A run of swaps a rank sends to itself, without buffers: swap s copies
+    atoms sendlist[start[s]:start[s+1]] into first[s].. with its image shift
+    (pbc[s, 0] Lx + pbc[s, 1] xy, pbc[s, 1] Ly) — the same values as
+    pack_comm then unpack_comm."""
+    for s in range(first.shape[0]):
+        sx = pbc[s, 0] * lx + pbc[s, 1] * xy
+        sy = pbc[s, 1] * ly
+        for k in range(start[s], start[s + 1]):
+            j = sendlist[k]
+            i = first[s] + k - start[s]
+            x[i, 0] = x[j, 0] + sx
+            x[i, 1] = x[j, 1] + sy
+            if line[i] >= 0:
+                btheta[line[i]] = btheta[line[j]]
+            if vel:
+                v[i, 0] = v[j, 0]
+                v[i, 1] = v[j, 1]
+                omega[i] = omega[j]
+
+
+@njit(cache=True, error_model="numpy")
+def reverse_self(f, torque, sendlist, start, first):
+    """The same run backwards: ghost forces and torques onto their sources."""
+    for s in range(first.shape[0] - 1, -1, -1):
+        for k in range(start[s], start[s + 1]):
+            j = sendlist[k]
+            i = first[s] + k - start[s]
+            f[j, 0] += f[i, 0]
+            f[j, 1] += f[i, 1]
+            torque[j] += torque[i]

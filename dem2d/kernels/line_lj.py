@@ -28,8 +28,11 @@ PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
 
 
 @njit(cache=True, error_model="numpy")
-def discretize(x, line, blen, btheta, atype, subsize, nall):
-    """Sub-particles of every rod: counts, first index, offsets and positions."""
+def subcounts(line, blen, atype, subsize, nall):
+    """Sub-particles per rod and the index of each rod's first one.
+
+    Lengths and types change only between neighbor builds, so the pair style
+    recounts only then."""
     dnum = np.ones(nall, np.int64)
     dfirst = np.zeros(nall, np.int64)
     total = 0
@@ -38,10 +41,20 @@ def discretize(x, line, blen, btheta, atype, subsize, nall):
             dnum[i] = int(blen[line[i]] / subsize[atype[i]]) + 1
         dfirst[i] = total
         total += dnum[i]
-    ox = np.zeros(total)
-    oy = np.zeros(total)
-    sx = np.empty(total)
-    sy = np.empty(total)
+    return dnum, dfirst
+
+
+def subparticles(line, blen, atype, subsize, nall):
+    """(dnum, dfirst, ox, oy, sx, sy): counts and empty buffers for compute()."""
+    dnum, dfirst = subcounts(line, blen, atype, subsize, nall)
+    total = int(dnum.sum())
+    return (dnum, dfirst) + tuple(np.empty(total) for _ in range(4))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
+    """Offsets (ox, oy) from the rod centre and positions (sx, sy) of every
+    sub-particle, written into the pair style's buffers."""
     for i in range(nall):
         k0 = dfirst[i]
         n = dnum[i]
@@ -53,10 +66,12 @@ def discretize(x, line, blen, btheta, atype, subsize, nall):
                 delta = -0.5 + (2 * m + 1) / (2.0 * n)
                 ox[k0 + m] = delta * length * c
                 oy[k0 + m] = delta * length * s
+        else:
+            ox[k0] = 0.0
+            oy[k0] = 0.0
         for m in range(n):
             sx[k0 + m] = x[i, 0] + ox[k0 + m]
             sy[k0 + m] = x[i, 1] + oy[k0 + m]
-    return dnum, dfirst, ox, oy, sx, sy
 
 
 def _make(nsub):
@@ -65,17 +80,19 @@ def _make(nsub):
     @njit(cache=True, fastmath={"reassoc", "contract"})
     def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
                 neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
-                subsize, eflag, out):
+                eflag, out, dnum, dfirst, ox, oy, sx, sy):
         """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
 
         Reassociation lets the compiler vectorise the sub-particle sums; results
-        differ from LAMMPS's summation order only at round-off.
+        differ from LAMMPS's summation order only at round-off.  The
+        sub-particle forces of one row (one sub-particle of rod i) are summed
+        before they enter the torque, and rod j's torque follows from rod i's:
+        every term is central, so sum (o_b - o_a) x f = (x_i - x_j) x F.
 
         With newton off, a pair with a ghost adds force only to the owned rod and
         half its energy and virial (the other rank adds the other half).
         """
-        dnum, dfirst, ox, oy, sx, sy = discretize(x, line, blen, btheta, atype,
-                                                  subsize, nall)
+        place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy)
         out[:4] = 0.0
         for i in range(nlocal):
             ti = atype[i]
@@ -91,14 +108,14 @@ def _make(nsub):
                 csq = cutsubsq[ti, tj]
                 j0 = dfirst[j]
                 nj = nsub if nsub else dnum[j]
-                sig3 = sigma[ti, tj] ** 3
+                sg = sigma[ti, tj]
+                sig3 = sg * sg * sg
                 term2 = 24.0 * epsilon[ti, tj] * sig3 * sig3
                 term1 = 2.0 * term2 * sig3 * sig3
                 e_pair = 0.0
                 fxp = 0.0
                 fyp = 0.0
                 tqi = 0.0
-                tqj = 0.0
                 prune = not nsub and nj >= PRUNE_MIN
                 if prune:
                     lj = blen[line[j]]
@@ -122,8 +139,8 @@ def _make(nsub):
                         mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
                         blo = j0 + max(mlo, 0)
                         bhi = j0 + min(mhi + 1, nj)
-                    oxa = ox[a]
-                    oya = oy[a]
+                    fxa = 0.0
+                    fya = 0.0
                     for b in range(blo, bhi):
                         delx = xa - sx[b]
                         dely = ya - sy[b]
@@ -134,12 +151,12 @@ def _make(nsub):
                             fpair = r6inv * (term1 * r6inv - term2) * r2inv
                             if eflag:
                                 e_pair += r6inv * (term1 / 12.0 * r6inv - term2 / 6.0)
-                            fx = delx * fpair
-                            fy = dely * fpair
-                            fxp += fx
-                            fyp += fy
-                            tqi += oxa * fy - oya * fx
-                            tqj += ox[b] * fy - oy[b] * fx
+                            fxa += delx * fpair
+                            fya += dely * fpair
+                    fxp += fxa
+                    fyp += fya
+                    tqi += ox[a] * fya - oy[a] * fxa
+                tqj = tqi + dxc * fyp - dyc * fxp
                 scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
                 if eflag:
                     tally_energy_virial(out, scale, e_pair, dxc, dyc, fxp, fyp)

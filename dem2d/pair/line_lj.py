@@ -30,6 +30,7 @@ class PairLineLJ(Pair):
         self.cutsub = np.zeros((n, n))
         self.cut = np.zeros((n, n))
         self.out = np.zeros(4)
+        self._counted = None     # neighbor build the sub-particle counts are for
 
     def coeff(self, args):
         if len(args) not in (7, 8):
@@ -67,8 +68,7 @@ class PairLineLJ(Pair):
         atom = sim.atom
         n = atom.nlocal
         avec = atom.avec
-        counts = kernel.discretize(atom.x, atom.line, avec.length, avec.theta, atom.type,
-                                   self.subsize, n)[0]
+        counts = kernel.subcounts(atom.line, avec.length, atom.type, self.subsize, n)[0]
         lo = sim.world.allreduce(int(counts.min()) if n else 1 << 30, op=MPI.MIN)
         hi = sim.world.allreduce(int(counts.max()) if n else 0, op=MPI.MAX)
         self.kernel = kernel.specialised(lo) if lo == hi else kernel.compute
@@ -89,13 +89,26 @@ class PairLineLJ(Pair):
             raise DemError("Two line/lj sub-particles are at zero distance at step "
                            f"{self.sim.update.ntimestep}", collective=False) from None
 
+    def _subparticles(self, nall):
+        """Counts and buffers of the sub-particles, made anew only after a
+        neighbor build (the only time rods or ghosts can change), so a step
+        allocates nothing."""
+        sim = self.sim
+        key = (sim.neighbor.ncalls, nall)
+        if self._counted != key:
+            atom = sim.atom
+            self._sub = kernel.subparticles(atom.line, atom.avec.length, atom.type,
+                                            self.subsize, nall)
+            self._counted = key
+        return self._sub
+
     def _call(self, fn, nlocal, nall, eflag):
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
         fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
            atom.type, nlocal, nall, nb.neigh, nb.firstneigh, nb.numneigh,
            sim.force.newton_pair, self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
-           self.subsize, eflag, self.out)
+           eflag, self.out, *self._subparticles(nall))
 
     def _compute(self, eflag):
         atom = self.sim.atom
