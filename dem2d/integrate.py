@@ -101,6 +101,8 @@ class Verlet:
         if sim.nprocs > 1:
             bad = sim.world.allreduce(bad, op=MPI.MIN)
         if bad != BIG_TAG:
+            if hasattr(sim.force.pair, "explain_nonfinite"):
+                sim.force.pair.explain_nonfinite()
             raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
 
     def run(self, nsteps):

@@ -144,6 +144,9 @@ def compile_kernels(sim):
                 for fix in inner.atom.extra:      # per-rod state packing kernels
                     if hasattr(fix, "pack_restart"):
                         fix.pack_restart()
+                pair = inner.force.pair           # kernels of the error path
+                if hasattr(pair, "explain_nonfinite"):
+                    pair.explain_nonfinite()
                 inner.close()
     sim.world.Barrier()
 

@@ -8,6 +8,7 @@ since the last build (for granular styles: some rod end, counting rotation).
 import math
 
 import numpy as np
+from mpi4py import MPI
 
 from .errors import DemError
 from .kernels import neighbor as kn
@@ -29,6 +30,12 @@ class Neighbor:
         self.ndanger = 0
         self.lastcall = -1
         self.neigh = np.zeros(1024, np.int64)
+        # squared segment distance per entry at the build, and how much closer
+        # any two listed rods' segments may have come since (inf: unknown);
+        # kept only for pair styles that skip pairs still beyond their cutoff
+        self.track_segments = False
+        self.segd2 = np.zeros(0)
+        self.drift = math.inf
         self.numneigh = np.zeros(0, np.int64)
         self.firstneigh = np.zeros(0, np.int64)
         self.xhold = np.zeros((0, 2))
@@ -125,6 +132,10 @@ class Neighbor:
         self.cutsegsq = np.where(cutseg > 0, (cutseg + self.skin) ** 2, 0.0)
         self.rotation = bool(getattr(pair, "needs_rotation_check", False)) or \
             bool(np.any(cutseg > 0))
+        self.track_segments = bool(getattr(pair, "skips_far_pairs", False)) and \
+            bool(np.any(cutseg > 0))
+        if not self.track_segments:
+            self.segd2 = np.zeros(0)
         self.exclude_type = np.zeros((nt + 1, nt + 1), np.bool_)
         for a, b in self.exclude_types:
             if not (1 <= a <= nt and 1 <= b <= nt):
@@ -140,6 +151,7 @@ class Neighbor:
     def decide(self):
         """True when this step must reneighbor (LAMMPS's Neighbor::decide)."""
         self.ago += 1
+        self.drift = math.inf
         if self.force_next:
             self.force_next = False
             return True
@@ -161,9 +173,10 @@ class Neighbor:
         if dbox > 0.0:
             # images of rods moved with the box: the pair budget shrinks
             trigger = max(0.5 * (self.skin - dbox), 0.0)
-        flag = int(dmax > trigger * trigger)
         if self.sim.nprocs > 1:
-            flag = self.sim.world.allreduce(flag)
+            dmax = self.sim.world.allreduce(dmax, op=MPI.MAX)
+        flag = int(dmax > trigger * trigger)
+        self.drift = 2.0 * math.sqrt(dmax) + dbox
         if flag and self.ago == max(self.every, self.delay):
             self.ndanger += 1
         return bool(flag)
@@ -190,6 +203,7 @@ class Neighbor:
         n, nall = atom.nlocal, atom.nall
         self.ago = 0
         self.ncalls += 1
+        self.drift = 0.0
         self.lastcall = sim.update.ntimestep
         self.boxhold = self._box_state()
         self.xhold = atom.x[:n].copy()
@@ -219,11 +233,13 @@ class Neighbor:
         e1, e2 = atom.avec.endpoints(nall)
         ends = np.hstack([e1, e2])
         while True:
+            if self.track_segments and len(self.segd2) != len(self.neigh):
+                self.segd2 = np.zeros(len(self.neigh))
             need = kn.build_half(x, atom.tag, atom.type, atom.molecule, atom.mask,
                                  n, nall, self.cutneighsq, head, nxt, lo, binsize,
                                  nb[0], nb[1], self.newton, self.exclude_mol_bits,
                                  self.exclude_type, ends, self.cutsegsq,
-                                 self.neigh, self.numneigh, self.firstneigh)
+                                 self.neigh, self.numneigh, self.firstneigh, self.segd2)
             if need <= len(self.neigh):
                 break
             self.neigh = np.zeros(int(need * 1.2) + 1024, np.int64)
@@ -233,4 +249,5 @@ class Neighbor:
         return int(self.sim.world.allreduce(int(self.nneigh)))
 
     def memory_usage(self):
-        return self.neigh.nbytes + self.numneigh.nbytes + self.firstneigh.nbytes
+        return (self.neigh.nbytes + self.numneigh.nbytes + self.firstneigh.nbytes
+                + self.segd2.nbytes)

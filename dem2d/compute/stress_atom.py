@@ -194,7 +194,8 @@ def pair_forces(sim, pair):
                           npair, len(idx), neigh, first, ones, False, pair.cutsq,
                           pair.cutsubsq, pair.epsilon, pair.sigma, False, np.zeros(4),
                           *lj_kernel.subparticles(line, avec.length, atype, pair.subsize,
-                                                  len(idx)))
+                                                  len(idx)),
+                          np.zeros(npair), pair.skip_threshold(np.inf))
     elif isinstance(pair, PairLineGran):
         if pair.history:
             pair.store.prepare()

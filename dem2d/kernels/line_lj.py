@@ -11,6 +11,8 @@ has exactly the same terms as LAMMPS's:
 - the neighbor list holds only rod pairs whose segments come within the
   sub-cutoff plus the skin (sub-particles lie on the segments; the skin check
   counts rotation), so most far pairs never reach this kernel;
+- of the listed pairs, those whose segments were beyond the sub-cutoff at the
+  build by more than the rods can have moved since are skipped;
 - for long rods, the sub-particles of rod j that can lie within the sub-cutoff
   of one sub-particle of rod i form one index range along j, found from the
   projection onto j's axis (widened by one index each side for round-off).
@@ -77,20 +79,27 @@ def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
 def _make(nsub):
     """compute() for rods of ``nsub`` sub-particles each (0: any number)."""
 
-    @njit(cache=True, fastmath={"reassoc", "contract"})
+    @njit(cache=True, error_model="numpy", fastmath={"reassoc", "contract", "nsz"})
     def compute(x, f, torque, line, blen, btheta, atype, nlocal, nall,
                 neigh, firstneigh, numneigh, newton, cutsq, cutsubsq, epsilon, sigma,
-                eflag, out, dnum, dfirst, ox, oy, sx, sy):
+                eflag, out, dnum, dfirst, ox, oy, sx, sy, segd2, skipsq):
         """Add forces/torques; out[0] = energy, out[1:4] = virial xx, yy, xy.
 
         Reassociation lets the compiler vectorise the sub-particle sums; results
-        differ from LAMMPS's summation order only at round-off.  The
+        differ from LAMMPS's summation order only at round-off.  Division
+        follows IEEE: anything but the term itself in the loop body (a zero
+        check, a counter) costs 1.2-1.4x; two sub-particles at zero distance
+        give a NaN force, which the run's finite-force check catches and
+        ``zero_distance_terms`` explains.  The
         sub-particle forces of one row (one sub-particle of rod i) are summed
         before they enter the torque, and rod j's torque follows from rod i's:
         every term is central, so sum (o_b - o_a) x f = (x_i - x_j) x F.
 
         With newton off, a pair with a ghost adds force only to the owned rod and
         half its energy and virial (the other rank adds the other half).
+        A list entry whose segments were farther apart at the build than
+        ``skipsq`` (the sub-cutoff plus how far the rods may have moved since,
+        squared) is skipped: it has no term within the sub-cutoff.
         """
         place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy)
         out[:4] = 0.0
@@ -101,6 +110,8 @@ def _make(nsub):
             for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
                 j = neigh[jj]
                 tj = atype[j]
+                if segd2[jj] > skipsq[ti, tj]:
+                    continue
                 dxc = x[i, 0] - x[j, 0]
                 dyc = x[i, 1] - x[j, 1]
                 if dxc * dxc + dyc * dyc >= cutsq[ti, tj]:
@@ -165,6 +176,26 @@ def _make(nsub):
 
 
 compute = _make(0)
+
+
+@njit(cache=True, error_model="numpy")
+def zero_distance_terms(x, atype, nlocal, neigh, firstneigh, numneigh, cutsq, dnum,
+                        dfirst, sx, sy):
+    """Number of sub-particle pairs at zero distance in listed rod pairs within
+    the centre cutoff (positions as the last compute() placed them)."""
+    n = 0
+    for i in range(nlocal):
+        for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+            j = neigh[jj]
+            dxc = x[i, 0] - x[j, 0]
+            dyc = x[i, 1] - x[j, 1]
+            if dxc * dxc + dyc * dyc >= cutsq[atype[i], atype[j]]:
+                continue
+            for a in range(dfirst[i], dfirst[i] + dnum[i]):
+                for b in range(dfirst[j], dfirst[j] + dnum[j]):
+                    if sx[a] == sx[b] and sy[a] == sy[b]:
+                        n += 1
+    return n
 _SPECIAL = {}
 
 

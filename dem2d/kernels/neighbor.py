@@ -25,7 +25,7 @@ def bin_atoms(x, nall, lo, binsize, nbx, nby):
 @njit(cache=True, error_model="numpy")
 def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                head, nxt, lo, binsize, nbx, nby, newton, exclude_mol_bits,
-               exclude_type, ends, cutsegsq, neigh, numneigh, firstneigh):
+               exclude_type, ends, cutsegsq, neigh, numneigh, firstneigh, segd2):
     """Half list: every interacting pair appears once on exactly one rank.
 
     A pair is kept by the rod with the smaller tag (for a rod and its own
@@ -34,7 +34,9 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
     decomposition, which is where per-contact history lives.  With newton off
     every owned-ghost pair is kept (the ghost receives no force).
     When ``cutsegsq`` is non-zero for a type pair, the pair is also dropped if
-    the two segments (``ends``: x1 y1 x2 y2 per rod) are at least that far apart.
+    the two segments (``ends``: x1 y1 x2 y2 per rod) are at least that far apart,
+    and, if ``segd2`` is not empty, their squared distance is kept per entry
+    (0 where not computed).
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
     """
@@ -67,10 +69,12 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                         tj = atype[j]
                         ok = dx * dx + dy * dy < cutneighsq[ti, tj] and \
                             not exclude_type[ti, tj]
+                        d2 = 0.0
                         if ok and cutsegsq[ti, tj] > 0.0:
-                            ok = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2],
+                            d2 = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2],
                                                ends[i, 3], ends[j, 0], ends[j, 1],
-                                               ends[j, 2], ends[j, 3]) < cutsegsq[ti, tj]
+                                               ends[j, 2], ends[j, 3])
+                            ok = d2 < cutsegsq[ti, tj]
                         if ok:
                             if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
                                     and (mask[i] & exclude_mol_bits) \
@@ -79,6 +83,8 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                             else:
                                 if n < cap:
                                     neigh[n] = j
+                                    if segd2.shape[0]:
+                                        segd2[n] = d2
                                 n += 1
                     j = nxt[j]
         numneigh[i] = n - firstneigh[i]

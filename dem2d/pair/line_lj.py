@@ -16,6 +16,7 @@ from ..registry import register
 
 @register("pair", "line/lj")
 class PairLineLJ(Pair):
+    skips_far_pairs = True      # the neighbor list keeps segment distances
     def __init__(self, sim, args):
         super().__init__(sim)
         if len(args) != 1:
@@ -83,11 +84,11 @@ class PairLineLJ(Pair):
         return self.cutsub.copy()
 
     def compute(self, eflag):
-        try:
-            self._compute(eflag)
-        except ZeroDivisionError:
-            raise DemError("Two line/lj sub-particles are at zero distance at step "
-                           f"{self.sim.update.ntimestep}", collective=False) from None
+        atom = self.sim.atom
+        self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
+        if eflag:
+            self.eng_vdwl = self.out[0]
+            self.virial[:] = self.out[1:4]
 
     def _subparticles(self, nall):
         """Counts and buffers of the sub-particles, made anew only after a
@@ -102,17 +103,34 @@ class PairLineLJ(Pair):
             self._counted = key
         return self._sub
 
-    def _call(self, fn, nlocal, nall, eflag):
+    def skip_threshold(self, drift):
+        """Squared build-time segment distance beyond which a listed pair has
+        no term: sub-cutoff plus ``drift`` (how much closer two rods' segments
+        may have come since the build), with a margin far above round-off."""
+        if not np.isfinite(drift):
+            return np.full_like(self.cutsub, np.inf)
+        return (((self.cutsub + drift) * (1.0 + 1e-9) + 1e-9) ** 2)
+
+    def _call(self, fn, nlocal, nall, eflag, drift=None):
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
+        drift = nb.drift if drift is None else drift
+        segd2 = nb.segd2 if nb.track_segments else np.zeros(len(nb.neigh))
         fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
            atom.type, nlocal, nall, nb.neigh, nb.firstneigh, nb.numneigh,
            sim.force.newton_pair, self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
-           eflag, self.out, *self._subparticles(nall))
+           eflag, self.out, *self._subparticles(nall), segd2, self.skip_threshold(drift))
 
-    def _compute(self, eflag):
-        atom = self.sim.atom
-        self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
-        if eflag:
-            self.eng_vdwl = self.out[0]
-            self.virial[:] = self.out[1:4]
+    def explain_nonfinite(self):
+        """Called on every rank when a force came out NaN or infinite: the
+        line/lj cause is two sub-particles at zero distance."""
+        from mpi4py import MPI
+        sim = self.sim
+        atom, nb = sim.atom, sim.neighbor
+        dnum, dfirst, _, _, sx, sy = self._subparticles(atom.nall)
+        n = kernel.zero_distance_terms(atom.x, atom.type, atom.nlocal, nb.neigh,
+                                       nb.firstneigh, nb.numneigh, self.cutsq, dnum,
+                                       dfirst, sx, sy)
+        if sim.world.allreduce(int(n), op=MPI.SUM):
+            raise DemError("Two line/lj sub-particles are at zero distance at step "
+                           f"{sim.update.ntimestep}")
