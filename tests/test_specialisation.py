@@ -108,3 +108,27 @@ def test_mixed_rod_lengths_use_the_general_line_lj_kernel(tmp_path):
     sim = _lj_state(tmp_path, [5.0, 3.0])
     assert sim.force.pair.kernel is line_lj.compute
     sim.close()
+
+
+def test_line_lj_pairs_skipped_since_the_build_change_nothing(tmp_path):
+    """Listed pairs whose segments were beyond the sub-cutoff at the build, by
+    more than the rods have moved since, are skipped: the forces are the same
+    bit for bit as with nothing skipped, and the scene does skip some."""
+    sim = _lj_state(tmp_path, [5.0])
+    sim.input.one("run 400")                   # off the start lattice
+    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
+    assert 0.0 < nb.drift < nb.skin
+    threshold = pair.skip_threshold(nb.drift)[1, 1]
+    skipped = int((nb.segd2[:nb.nneigh] > threshold).sum())
+    assert skipped > 0.02 * nb.nneigh
+    out = {}
+    for name, drift in (("skip", nb.drift), ("all", float("inf"))):
+        atom.f[:] = 0.0
+        atom.torque[:] = 0.0
+        pair._call(pair.kernel, atom.nlocal, atom.nall, True, drift=drift)
+        out[name] = (atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy(),
+                     pair.out.copy())
+    for a, b in zip(out["skip"], out["all"]):
+        np.testing.assert_array_equal(a, b)
+    assert np.abs(out["all"][0]).max() > 0.1
+    sim.close()
