@@ -360,7 +360,10 @@ class Comm:
             buf = avec.pack_comm_vel(s.sendlist, self.shift(s.pbc),
                                      self.vshift(s.pbc, s.sendlist))
         else:
-            buf = avec.pack_comm(s.sendlist, self.shift(s.pbc))
+            dom = self.sim.domain
+            lx, ly = dom.prd
+            nx, ny = int(s.pbc[0]), int(s.pbc[1])     # as shift(), without arrays
+            buf = avec.pack_comm(s.sendlist, (nx * lx + ny * dom.xy, ny * ly))
         rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
         if s.nrecv:
             if vel:
@@ -427,6 +430,13 @@ class Comm:
                 avec.unpack_reverse(s.sendlist, rbuf)
 
     # ---- transport -------------------------------------------------------------
+    def allreduce_scalar(self, value, op):
+        """One number reduced over all ranks through a buffer (the pickling
+        ``allreduce`` costs about 3x as much per call; this one runs every step)."""
+        buf = np.array([value])
+        self.world.Allreduce(MPI.IN_PLACE, buf, op=op)
+        return buf[0].item()
+
     def _sendrecv(self, buf, dest, source, tag):
         """Send rows to ``dest`` and receive rows from ``source`` (self: a copy)."""
         me = self.cart.Get_rank()

@@ -99,7 +99,7 @@ class Verlet:
         atom = sim.atom
         bad = int(nonfinite_tag(atom.f, atom.torque, atom.tag, atom.nlocal, BIG_TAG))
         if sim.nprocs > 1:
-            bad = sim.world.allreduce(bad, op=MPI.MIN)
+            bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
         if bad != BIG_TAG:
             if hasattr(sim.force.pair, "explain_nonfinite"):
                 sim.force.pair.explain_nonfinite()

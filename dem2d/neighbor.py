@@ -174,7 +174,7 @@ class Neighbor:
             # images of rods moved with the box: the pair budget shrinks
             trigger = max(0.5 * (self.skin - dbox), 0.0)
         if self.sim.nprocs > 1:
-            dmax = self.sim.world.allreduce(dmax, op=MPI.MAX)
+            dmax = self.sim.comm.allreduce_scalar(dmax, MPI.MAX)
         flag = int(dmax > trigger * trigger)
         self.drift = 2.0 * math.sqrt(dmax) + dbox
         if flag and self.ago == max(self.every, self.delay):

@@ -54,12 +54,13 @@ def subparticles(line, blen, atype, subsize, nall):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
+def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub):
     """Offsets (ox, oy) from the rod centre and positions (sx, sy) of every
-    sub-particle, written into the pair style's buffers."""
+    sub-particle, written into the pair style's buffers (``nsub``: the one
+    count of every rod, a compile-time constant, or 0)."""
     for i in range(nall):
         k0 = dfirst[i]
-        n = dnum[i]
+        n = nsub if nsub else dnum[i]
         if line[i] >= 0:
             length = blen[line[i]]
             c = math.cos(btheta[line[i]])
@@ -101,7 +102,7 @@ def _make(nsub):
         ``skipsq`` (the sub-cutoff plus how far the rods may have moved since,
         squared) is skipped: it has no term within the sub-cutoff.
         """
-        place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy)
+        place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub)
         out[:4] = 0.0
         for i in range(nlocal):
             ti = atype[i]
