@@ -59,8 +59,15 @@ def parse(path):
             raise DataFileError(path, line0, f"Atoms section is for atom style "
                                 f"{hint}, not line")
         end = headers[k + 1].start() if k + 1 < len(headers) else len(text)
-        body = text[match.end():end]
-        data[name] = _section(path, name, body, line0, counts[name])
+        clean = _clean_section(text, match.end(), end, counts[name], *WIDTH[name])
+        if clean is not None:
+            values, skipped = clean
+            first = line0 + skipped
+            data[name] = _finish(path, name, values, np.arange(
+                first, first + counts[name], dtype=np.int64))
+        else:
+            data[name] = _section(path, name, text[match.end():end], line0,
+                                  counts[name])
     if data["head"]["natoms"] and "Atoms" not in data:
         raise DataFileError(path, text.count("\n") + 1, "Data file has no Atoms section")
     if data["head"]["nlines"] and "Lines" not in data:
@@ -179,6 +186,35 @@ def _section(path, name, body, line0, count):
                             f"has {len(rows)} of {count} lines")
     values = np.array(rows, float).reshape(count, -1) if rows else np.zeros((0, lo))
     return _finish(path, name, values, np.array(numbers, np.int64))
+
+
+def _clean_section(text, start, end, count, lo, hi):
+    """(values, newlines before the first row) of a section text[start:end]
+    that is exactly ``count`` lines of numbers, no comments, no blank lines,
+    parsed from one slice of the file text (splitting 10^6 rows into a list
+    of strings, as the checks below do, would double rank 0's peak memory);
+    None for anything else, which _section's line-by-line checks then name."""
+    blank = " \t\r\n"
+    s0, e0 = start, end
+    while s0 < e0 and text[s0] in blank:
+        s0 += 1
+    while e0 > s0 and text[e0 - 1] in blank:
+        e0 -= 1
+    if not count or text.count("#", s0, e0) or text.count("\n", s0, e0) != count - 1:
+        return None
+    eol = text.find("\n", s0, e0)
+    ncols = len(text[s0:eol if eol >= 0 else e0].split())
+    if not lo <= ncols <= hi:
+        return None
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            flat = np.fromstring(text[s0:e0], sep=" ")
+    except ValueError:
+        return None
+    if flat.size != count * ncols or not np.isfinite(flat).all():
+        return None
+    return flat.reshape(count, ncols), text.count("\n", start, s0)
 
 
 def _too_long(path, name, rest, lineno, count):

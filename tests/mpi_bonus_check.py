@@ -4,7 +4,6 @@ ghost mirrors its owner, and that no rod is lost or duplicated."""
 
 import sys
 
-import numpy as np
 from mpi4py import MPI
 
 sys.path.insert(0, sys.argv[1])

@@ -78,7 +78,7 @@ def test_ids_continue_and_existing_rods_are_avoided(tmp_path):
     rods = rodgen.random_rods(200, 5.0, 0.2, thickness=1.0, seed=3)
     rodgen.write_data(str(tmp_path / "data.rods"), rods, density=1.0)
     lx = rods["box"][1]
-    run_dem2d(f"""units lj
+    run_dem2d("""units lj
 dimension 2
 atom_style line
 boundary p p p

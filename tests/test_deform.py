@@ -1,16 +1,12 @@
 """fix deform, triclinic boxes and the Lees-Edwards velocity remap; compute
 nematic and stress/atom."""
 
-import os
-import subprocess
-import sys
-
 import numpy as np
 import pytest
 
 from gran_scenes import Scene, rods_data
 from lammps_ref import mpirun_path, read_dump
-from scenes import ROOT, jittered_rods, run_dem2d, write_scene
+from scenes import jittered_rods, run_dem2d, write_scene
 
 GAS = """pair_style line/gran/hooke 2000 NULL {gn} NULL {mu} 1
 pair_coeff * * 0.5 0.5

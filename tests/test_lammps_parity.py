@@ -1,7 +1,5 @@
 """pair line/lj + fix nve/line against LAMMPS itself, same data file and script."""
 
-import os
-
 import numpy as np
 import pytest
 

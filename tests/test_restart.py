@@ -9,7 +9,6 @@ walls) is one more entry.
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np

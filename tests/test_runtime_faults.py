@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+from lammps_ref import mpirun_path
 from scenes import ROOT
 
 DATA = """two rods
@@ -94,6 +95,22 @@ def test_coincident_sub_particles_stop_with_step(tmp_path):
     errors = [l for l in proc.stderr.splitlines() if l.startswith("ERROR")]
     assert len(errors) == 1 and "zero distance at step 0" in errors[0]
     assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_coincident_sub_particles_stop_with_step_on_two_ranks(tmp_path):
+    """The rods sit on one rank; both ranks see the NaN force and agree on why."""
+    data = two_rods((3, 5, 7, 5), (5, 3, 5, 7))
+    (tmp_path / "in.run").write_text(script())
+    (tmp_path / "data.rods").write_text(data)
+    proc = subprocess.run([mpirun_path(), "-np", "2", sys.executable, "-m", "dem2d",
+                           "in.run", "-log", "none"], cwd=tmp_path, capture_output=True,
+                          text=True, env=dict(os.environ, PYTHONPATH=ROOT), timeout=120)
+    assert proc.returncode != 0
+    text = proc.stdout + proc.stderr
+    errors = [l for l in text.splitlines() if l.startswith("ERROR")]
+    assert len(errors) == 1 and "zero distance at step 0" in errors[0], text
+    assert "Traceback" not in text
 
 
 def test_dangerous_builds_are_counted(tmp_path):

@@ -3,7 +3,6 @@ bounded cost instead of a hang or silent tunnelling."""
 
 import math
 
-import numpy as np
 import pytest
 
 from gran_scenes import Scene, rods_data
