@@ -12,6 +12,7 @@ from mpi4py import MPI
 
 from .errors import DemError
 from .kernels import neighbor as kn
+from .kernels.geometry import rod_ends
 
 
 class Neighbor:
@@ -230,8 +231,7 @@ class Neighbor:
             binsize *= 2.0
             nb = np.maximum(np.ceil(span / binsize).astype(np.int64), 1)
         head, nxt = kn.bin_atoms(x, nall, lo, binsize, nb[0], nb[1])
-        e1, e2 = atom.avec.endpoints(nall)
-        ends = np.hstack([e1, e2])
+        ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall)
         while True:
             if self.track_segments and len(self.segd2) != len(self.neigh):
                 self.segd2 = np.zeros(len(self.neigh))

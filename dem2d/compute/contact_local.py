@@ -47,7 +47,7 @@ import numpy as np
 
 from ..errors import DemError
 from ..kernels import contact_local as kernel
-from ..kernels import line_gran
+from ..kernels.geometry import rod_ends
 from ..modify import Compute
 from ..registry import register
 
@@ -89,8 +89,7 @@ class ComputeContactLocal(Compute):
             hdisp, hact = pair.empty_disp, pair.empty_act
         nent = int(nb.nneigh)
         out = np.empty((nent, kernel.NCOL))
-        ends = line_gran.rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta,
-                                  atom.nall)
+        ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, atom.nall)
         m = kernel.contacts(atom.x, atom.v, atom.omega, ends, atom.type, atom.rmass,
                             atom.tag, atom.mask, self.groupbit, atom.nlocal, nb.neigh,
                             nb.firstneigh, nb.numneigh, bool(sim.force.newton_pair),

@@ -27,6 +27,7 @@ import numpy as np
 
 from ..errors import DemError
 from ..kernels import line_gran as gran_kernel
+from ..kernels.geometry import rod_ends
 from ..kernels import line_lj as lj_kernel
 from ..modify import Compute, Fix
 from ..pair.line_gran import PairLineGran
@@ -204,7 +205,7 @@ def pair_forces(sim, pair):
             hact = np.ascontiguousarray(pair.store.hact[h])
         else:
             hdisp, hact = pair.empty_disp, pair.empty_act
-        ends = gran_kernel.rod_ends(x, line, avec.length, avec.theta, len(idx))
+        ends = rod_ends(x, line, avec.length, avec.theta, len(idx))
         gran_kernel.compute(x, np.ascontiguousarray(atom.v[idx]),
                             np.ascontiguousarray(atom.omega[idx]), f, torque, ends,
                             atype, np.ascontiguousarray(atom.rmass[idx]),

@@ -1,6 +1,27 @@
-"""Distances between points and segments in the plane (inlined helpers)."""
+"""Rod end points, and distances between points and segments in the plane."""
 
+import math
+
+import numpy as np
 from numba import njit
+
+
+@njit(cache=True, error_model="numpy")
+def rod_ends(x, line, blen, btheta, nall):
+    """(end1x, end1y, end2x, end2y, half length) of every atom, owned and
+    ghost; a point particle (line < 0) has both ends at its centre."""
+    ends = np.empty((nall, 5))
+    for i in range(nall):
+        b = line[i]
+        h = 0.5 * blen[b] if b >= 0 else 0.0
+        c = math.cos(btheta[b]) * h if b >= 0 else 0.0
+        s = math.sin(btheta[b]) * h if b >= 0 else 0.0
+        ends[i, 0] = x[i, 0] - c
+        ends[i, 1] = x[i, 1] - s
+        ends[i, 2] = x[i, 0] + c
+        ends[i, 3] = x[i, 1] + s
+        ends[i, 4] = h
+    return ends
 
 
 @njit(cache=True, error_model="numpy", inline="always")

@@ -99,23 +99,6 @@ def term_weight(vvsum, phi):
     return 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)
 
 
-@njit(cache=True, error_model="numpy")
-def rod_ends(x, line, blen, btheta, nall):
-    """(end1x, end1y, end2x, end2y, half length) of every rod, owned and ghost."""
-    ends = np.empty((nall, 5))
-    for i in range(nall):
-        b = line[i]
-        h = 0.5 * blen[b]
-        c = math.cos(btheta[b]) * h
-        s = math.sin(btheta[b]) * h
-        ends[i, 0] = x[i, 0] - c
-        ends[i, 1] = x[i, 1] - s
-        ends[i, 2] = x[i, 0] + c
-        ends[i, 3] = x[i, 1] + s
-        ends[i, 4] = h
-    return ends
-
-
 @njit(cache=True, error_model="numpy", inline="always")
 def _ends(ends, i, out):
     out[0, 0] = ends[i, 0]
@@ -133,7 +116,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
             history, update, dt, hdisp, hact, eflag, out, flags):
     """Add contact forces and torques for every listed pair (``ends`` from
-    rod_ends).
+    geometry.rod_ends).
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag),
     out[4] = number of touching vertex-segment terms, out[5] = the largest

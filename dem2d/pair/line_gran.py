@@ -20,6 +20,7 @@ from ..fix.contact_history import FixContactHistory
 from ..force import Pair
 from ..granular import GranModel, report_contact_time
 from ..kernels import line_gran as kernel
+from ..kernels.geometry import rod_ends
 from ..registry import register
 
 
@@ -161,7 +162,7 @@ class PairLineGran(Pair):
             hdisp, hact = self.empty_disp, self.empty_act
         # as LAMMPS: the setup force computation does not advance history
         update = sim.update.ntimestep != sim.update.firststep
-        ends = kernel.rod_ends(atom.x, atom.line, avec.length, avec.theta, atom.nall)
+        ends = rod_ends(atom.x, atom.line, avec.length, avec.theta, atom.nall)
         kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque, ends,
                        atom.type, atom.rmass, atom.tag,
                        atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
