@@ -15,7 +15,8 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
-from .line_gran import DEEP, _crossing, _ends, term_weight, vertex_segment, vertex_vertex
+from .line_gran import (DEEP, _crossing, _ends, contact_motion, pair_constants,
+                        term_weight, vertex_segment, vertex_vertex)
 
 COLUMNS = ("id1", "id2", "type1", "type2", "x", "y", "nx", "ny", "fn", "ft", "fx",
            "fy", "overlap", "slide", "power", "energy", "x1", "y1", "x2", "y2")
@@ -70,10 +71,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 continue
             _ends(ends, j, b)
             crossed = _crossing(a, b)
-            rsq = rsum * rsum
-            mj = rmass[j]
-            meff = mi * mj / (mi + mj)
-            sqrt_reff = math.sqrt(ri * rj / rsum)
+            rsq, meff, sqrt_reff = pair_constants(ri, rj, mi, rmass[j])
             fxp = 0.0
             fyp = 0.0
             energy = 0.0
@@ -116,10 +114,8 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
                 energy += phi
                 w = term_weight(vvsum, phi)
-                cx = pix - nx * (ri - 0.5 * delta)
-                cy = piy - ny * (ri - 0.5 * delta)
-                vrx = (v[i, 0] - omega[i] * (cy - yi)) - (v[j, 0] - omega[j] * (cy - yj))
-                vry = (v[i, 1] + omega[i] * (cx - xi)) - (v[j, 1] + omega[j] * (cx - xj))
+                cx, cy, vrx, vry = contact_motion(pix, piy, nx, ny, ri, delta, v, omega,
+                                                  i, j, xi, yi, xj, yj)
                 h = 4 * jj + k
                 sx = 0.0
                 sy = 0.0

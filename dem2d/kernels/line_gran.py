@@ -100,6 +100,25 @@ def term_weight(vvsum, phi):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def pair_constants(ri, rj, mi, mj):
+    """Squared contact distance, effective mass and sqrt of the effective
+    radius of a rod pair within reach."""
+    rsum = ri + rj
+    return rsum * rsum, mi * mj / (mi + mj), math.sqrt(ri * rj / rsum)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def contact_motion(pix, piy, nx, ny, ri, delta, v, omega, i, j, xi, yi, xj, yj):
+    """Contact point (the middle of the overlap along n, from rod i's vertex or
+    segment point (pix, piy)) and the velocity of rod i relative to rod j there."""
+    cx = pix - nx * (ri - 0.5 * delta)
+    cy = piy - ny * (ri - 0.5 * delta)
+    vrx = (v[i, 0] - omega[i] * (cy - yi)) - (v[j, 0] - omega[j] * (cy - yj))
+    vry = (v[i, 1] + omega[i] * (cx - xi)) - (v[j, 1] + omega[j] * (cx - xj))
+    return cx, cy, vrx, vry
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _ends(ends, i, out):
     out[0, 0] = ends[i, 0]
     out[0, 1] = ends[i, 1]
@@ -157,10 +176,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 continue
             _ends(ends, j, b)
             crossed = _crossing(a, b)
-            rsq = rsum * rsum
-            mj = rmass[j]
-            meff = mi * mj / (mi + mj)
-            sqrt_reff = math.sqrt(ri * rj / rsum)
+            rsq, meff, sqrt_reff = pair_constants(ri, rj, mi, rmass[j])
             fxp = 0.0
             fyp = 0.0
             tqi = 0.0
@@ -209,11 +225,8 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 if delta / rsum > maxover:
                     maxover = delta / rsum
                 w = term_weight(vvsum, phi)
-                # contact point: middle of the overlap along n
-                cx = pix - nx * (ri - 0.5 * delta)
-                cy = piy - ny * (ri - 0.5 * delta)
-                vrx = (v[i, 0] - omega[i] * (cy - yi)) - (v[j, 0] - omega[j] * (cy - yj))
-                vry = (v[i, 1] + omega[i] * (cx - xi)) - (v[j, 1] + omega[j] * (cx - xj))
+                cx, cy, vrx, vry = contact_motion(pix, piy, nx, ny, ri, delta, v, omega,
+                                                  i, j, xi, yi, xj, yj)
                 sx = 0.0
                 sy = 0.0
                 if history and hact[h]:
