@@ -360,10 +360,7 @@ class Comm:
             buf = avec.pack_comm_vel(s.sendlist, self.shift(s.pbc),
                                      self.vshift(s.pbc, s.sendlist))
         else:
-            dom = self.sim.domain
-            lx, ly = dom.prd
-            nx, ny = int(s.pbc[0]), int(s.pbc[1])     # as shift(), without arrays
-            buf = avec.pack_comm(s.sendlist, (nx * lx + ny * dom.xy, ny * ly))
+            buf = avec.pack_comm(s.sendlist, self.shift(s.pbc))
         rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 40)
         if s.nrecv:
             if vel:
@@ -382,17 +379,12 @@ class Comm:
         return (c * math.hypot(1.0 / lx, dom.xy / (lx * ly)), c / ly)
 
     def shift(self, pbc):
-        """Cartesian shift of a swap's images (zero without an image offset)."""
-        if not (pbc[0] or pbc[1]):
-            return np.zeros(2)
+        """Cartesian shift (n_x Lx + n_y xy, n_y Ly) of a swap's images, as two
+        floats (no arrays: forward comm asks for it every step and swap)."""
         dom = self.sim.domain
-        if not dom.triclinic:
-            out = np.zeros(2)
-            for d in range(2):
-                if pbc[d]:
-                    out[d] = pbc[d] * dom.prd[d]
-            return out
-        return dom.image_shift(pbc)
+        lx, ly = dom.prd
+        nx, ny = int(pbc[0]), int(pbc[1])
+        return (nx * lx + ny * dom.xy, ny * ly)
 
     def vshift(self, pbc, sendlist):
         """Velocity shift of a swap's images with ``fix deform remap v``."""
