@@ -139,20 +139,12 @@ def _section(path, name, body, line0, count):
     ncols = len(rows_text[0].split()) if rows_text and rows_text[0].strip() else lo
     simple = ("#" not in body[: len(body) - len(rest)] and len(rows_text) == count
               and all(r.strip() for r in rows_text) and lo <= ncols <= hi)
-    if simple:
-        chunk = "\n".join(rows_text)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                flat = np.fromstring(chunk, sep=" ")
-        except ValueError:
-            flat = np.zeros(0)
-        if flat.size == count * ncols and np.isfinite(flat).all():
-            values = flat.reshape(count, ncols)
-            numbers = np.arange(first_line, first_line + count, dtype=np.int64)
-            if rest.strip():
-                _too_long(path, name, rest, first_line + count, count)
-            return _finish(path, name, values, numbers)
+    values = _rows("\n".join(rows_text), count, ncols) if simple else None
+    if values is not None:
+        numbers = np.arange(first_line, first_line + count, dtype=np.int64)
+        if rest.strip():
+            _too_long(path, name, rest, first_line + count, count)
+        return _finish(path, name, values, numbers)
     # slow path: walk the lines to find and name the bad one
     rows, numbers = [], []
     all_lines = body.split("\n")
@@ -206,15 +198,22 @@ def _clean_section(text, start, end, count, lo, hi):
     ncols = len(text[s0:eol if eol >= 0 else e0].split())
     if not lo <= ncols <= hi:
         return None
+    values = _rows(text[s0:e0], count, ncols)
+    return None if values is None else (values, text.count("\n", start, s0))
+
+
+def _rows(chunk, count, ncols):
+    """``chunk`` parsed in one NumPy call as (count, ncols) finite numbers, or
+    None if it is anything else."""
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            flat = np.fromstring(text[s0:e0], sep=" ")
+            flat = np.fromstring(chunk, sep=" ")
     except ValueError:
         return None
     if flat.size != count * ncols or not np.isfinite(flat).all():
         return None
-    return flat.reshape(count, ncols), text.count("\n", start, s0)
+    return flat.reshape(count, ncols)
 
 
 def _too_long(path, name, rest, lineno, count):
