@@ -27,8 +27,8 @@ import numpy as np
 
 from ..errors import DemError
 from ..kernels import line_gran as gran_kernel
-from ..kernels.geometry import rod_ends
 from ..kernels import line_lj as lj_kernel
+from ..kernels.geometry import rod_ends
 from ..modify import Compute, Fix
 from ..pair.line_gran import PairLineGran
 from ..pair.line_lj import PairLineLJ

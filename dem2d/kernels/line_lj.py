@@ -91,10 +91,10 @@ def _make(nsub):
         follows IEEE: anything but the term itself in the loop body (a zero
         check, a counter) costs 1.2-1.4x; two sub-particles at zero distance
         give a NaN force, which the run's finite-force check catches and
-        ``zero_distance_terms`` explains.  The
-        sub-particle forces of one row (one sub-particle of rod i) are summed
-        before they enter the torque, and rod j's torque follows from rod i's:
-        every term is central, so sum (o_b - o_a) x f = (x_i - x_j) x F.
+        ``zero_distance_terms`` explains.  The sub-particle forces of one row
+        (one sub-particle of rod i) are summed before they enter the torque,
+        and rod j's torque follows from rod i's: every term is central, so
+        sum (o_b - o_a) x f = (x_i - x_j) x F.
 
         With newton off, a pair with a ghost adds force only to the owned rod and
         half its energy and virial (the other rank adds the other half).
@@ -177,6 +177,18 @@ def _make(nsub):
 
 
 compute = _make(0)
+_SPECIAL = {}
+
+
+def specialised(nsub):
+    """The kernel for scenes whose rods all have ``nsub`` sub-particles: fixed
+    trip counts let the compiler unroll the sub-particle loops (about 20%
+    faster at 6 sub-particles).  Compiled on first use, cached per count."""
+    if not 2 <= nsub < PRUNE_MIN:
+        return compute
+    if nsub not in _SPECIAL:
+        _SPECIAL[nsub] = _make(nsub)
+    return _SPECIAL[nsub]
 
 
 @njit(cache=True, error_model="numpy")
@@ -197,15 +209,3 @@ def zero_distance_terms(x, atype, nlocal, neigh, firstneigh, numneigh, cutsq, dn
                     if sx[a] == sx[b] and sy[a] == sy[b]:
                         n += 1
     return n
-_SPECIAL = {}
-
-
-def specialised(nsub):
-    """The kernel for scenes whose rods all have ``nsub`` sub-particles: fixed
-    trip counts let the compiler unroll the sub-particle loops (about 20%
-    faster at 6 sub-particles).  Compiled on first use, cached per count."""
-    if not 2 <= nsub < PRUNE_MIN:
-        return compute
-    if nsub not in _SPECIAL:
-        _SPECIAL[nsub] = _make(nsub)
-    return _SPECIAL[nsub]

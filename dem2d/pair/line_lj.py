@@ -17,6 +17,7 @@ from ..registry import register
 @register("pair", "line/lj")
 class PairLineLJ(Pair):
     skips_far_pairs = True      # the neighbor list keeps segment distances
+
     def __init__(self, sim, args):
         super().__init__(sim)
         if len(args) != 1:
