@@ -109,7 +109,7 @@ class Comm:
                     self.cutghostuser = float(val)
                 except ValueError:
                     raise DemError(f"Illegal comm_modify cutoff {val}")
-                if self.cutghostuser < 0:
+                if not 0 <= self.cutghostuser < math.inf:
                     raise DemError("Invalid cutoff in comm_modify command")
             elif key == "mode":
                 if val != "single":

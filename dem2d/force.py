@@ -1,5 +1,7 @@
 """Force: the pair style and the newton setting (LAMMPS's Force)."""
 
+import math
+
 import numpy as np
 
 from .errors import DemError
@@ -97,6 +99,9 @@ class Pair:
     @staticmethod
     def number(word, what):
         try:
-            return float(word)
+            value = float(word)
         except ValueError:
             raise DemError(f"Expected a number for {what}, got '{word}'")
+        if not math.isfinite(value):
+            raise DemError(f"Expected a finite number for {what}, got '{word}'")
+        return value

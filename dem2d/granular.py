@@ -134,9 +134,12 @@ def restitution_damping(e, hertz):
 
 def _number(word, name, what):
     try:
-        return float(word)
+        value = float(word)
     except ValueError:
         raise DemError(f"Illegal {what} command: {name} must be a number, got '{word}'")
+    if not math.isfinite(value):
+        raise DemError(f"Illegal {what} command: {name} must be finite, got '{word}'")
+    return value
 
 
 def report_contact_time(sim, label, tc, overdamped, detail):

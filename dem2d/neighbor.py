@@ -52,8 +52,8 @@ class Neighbor:
             self.skin = float(args[0])
         except ValueError:
             raise DemError(f"Illegal neighbor skin {args[0]}")
-        if self.skin < 0:
-            raise DemError("Invalid neighbor skin: must be >= 0")
+        if not 0 <= self.skin < math.inf:
+            raise DemError("Invalid neighbor skin: must be >= 0 and finite")
         if args[1] not in ("bin", "nsq"):
             raise DemError(f"Unknown neighbor style {args[1]}")
         self.style = args[1]

@@ -73,6 +73,10 @@ CASES = {
     "dump_bad_field": (READ + "dump 1 all custom 10 d.txt id nope\n", GOOD_DATA, "Invalid attribute nope", "in.bad:6"),
     "velocity_bad_style": (READ + "velocity all spin 1\n", GOOD_DATA, "Illegal velocity style spin", "in.bad:6"),
     "neighbor_negative_skin": (HEAD + "neighbor -1 bin\n", None, "Invalid neighbor skin", "in.bad:5"),
+    "neighbor_infinite_skin": (HEAD + "neighbor 1e400 bin\n", None, "Invalid neighbor skin", "in.bad:5"),
+    "pair_style_infinite_cutoff": (READ + "pair_style line/lj 1e400\n", GOOD_DATA, "Expected a finite number for pair_style line/lj cutoff", "in.bad:6"),
+    "comm_modify_infinite_cutoff": (HEAD + "comm_modify cutoff inf\n", None, "Invalid cutoff in comm_modify command", "in.bad:5"),
+    "pair_gran_infinite_kn": (READ + "pair_style line/gran/hooke 1e400 NULL 1 NULL 0 0\n", GOOD_DATA, "must be finite", "in.bad:6"),
     "processors_mismatch": (HEAD + "processors 3 1\nread_data data.rods\n", GOOD_DATA, "does not match", "in.bad:6"),
     # data file problems are reported at the data file's line
     "data_inconsistent_line": (READ, data_with("1 3 5 7 5", "1 3 6 7 6"), "Inconsistent line segment", "data.rods:18"),
