@@ -86,9 +86,9 @@ def _yes_no(command, key, value):
 class _ScriptFile:
     """One open script: its name as typed, its lines, and the next line to read."""
 
-    def __init__(self, name):
+    def __init__(self, name, lines=None):
         self.name = name
-        self.lines = _read_lines(name)
+        self.lines = _read_lines(name) if lines is None else lines
         self.pos = 0
 
     def next_command(self):
@@ -131,6 +131,11 @@ class Input:
     def file(self, path):
         """Run a whole script."""
         self._run(_ScriptFile(path))
+
+    def string(self, text, name="<string>"):
+        """Run several commands given as one text, read as a script file is
+        (``&`` continuation, triple quotes, label/jump SELF)."""
+        self._run(_ScriptFile(name, text.splitlines()))
 
     def one(self, text):
         """Run one command line; errors point at the script command running it, if any."""

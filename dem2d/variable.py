@@ -481,6 +481,11 @@ class Variable:
     def names(self):
         return list(self._vars)
 
+    def style(self, name):
+        """Style of variable ``name`` (equal, atom, string, ...), or None."""
+        var = self._vars.get(name)
+        return None if var is None else var.style
+
     # ---- values -----------------------------------------------------------
     def retrieve(self, name):
         """Text for ``${name}`` substitution, or None if there is no such variable."""
