@@ -12,12 +12,11 @@ import time
 
 import numpy as np
 import pytest
-
 from lammps_ref import read_dump, read_thermo
 from scenes import ROOT, dem2d_cmd, run_dem2d
 
 gsd_hoomd = pytest.importorskip("gsd.hoomd")
-import gsd.fl  # noqa: E402
+gsd_fl = pytest.importorskip("gsd.fl")
 
 HEAD = """units lj
 dimension 2
@@ -168,7 +167,7 @@ def test_ovito_draws_stadiums_in_the_sheared_cell(sheared):
 
 def _frames(path):
     """Every chunk of every frame, as {frame: {name: array}}."""
-    with gsd.fl.open(str(path), "r") as f:
+    with gsd_fl.open(str(path), "r") as f:
         names = f.find_matching_chunk_names("")
         return {k: {nm: f.read_chunk(k, nm) for nm in names if f.chunk_exists(k, nm)}
                 for k in range(f.nframes)}
