@@ -114,9 +114,10 @@ class Dem2D:
 
     # ---- commands -----------------------------------------------------------------
     def file(self, path):
-        """Run the input script at ``path`` (LAMMPS's ``file``)."""
+        """Run the input script at ``path`` (LAMMPS's ``file``).  ``quit`` in it
+        stops reading that script only; the process goes on."""
         with self._errors():
-            self._live().input.file(path)
+            self._script().file(path)
 
     def command(self, cmd):
         """Run one input-script command, e.g. ``"run 100"``."""
@@ -133,7 +134,13 @@ class Dem2D:
         ``&`` continuation, triple quotes, ``label``/``jump SELF``; errors
         name ``<string>:LINE``."""
         with self._errors():
-            self._live().input.string(multicmd)
+            self._script().string(multicmd)
+
+    def _script(self):
+        """The input reader, ready for a new script even after ``quit``."""
+        reader = self._live().input
+        reader.stop = False
+        return reader
 
     # ---- global information -----------------------------------------------------
     def get_natoms(self):

@@ -60,10 +60,11 @@ dump g all gsd 50 ${out}.gsd
 FREE_RODS = """units lj
 dimension 2
 atom_style line
-boundary p p p
+boundary p f p
 region box block 0 40 0 40 -0.5 0.5
 create_box 1 box
-create_lines 6 type 1 length 2.0 thickness 0.5 density 1.0 seed 3
+region mid block INF INF 10 30 -0.5 0.5
+create_lines 6 type 1 length 2.0 thickness 0.5 density 1.0 seed 3 region mid
 pair_style line/gran/hooke 1.0e3 NULL 0.0 NULL 0.0 1
 pair_coeff * * 0.5 0.5
 neigh_modify exclude type 1 1
@@ -71,6 +72,7 @@ velocity all set 7.0 0.0 0.0
 fix 1 all nve/line
 fix e all external pf/callback 10 1
 fix a all external pf/array 1
+fix w all wall/gran hooke 1.0e3 NULL 0.0 NULL 0.0 1 yplane 0.0 40.0
 thermo 100
 timestep 0.01
 """
@@ -263,6 +265,12 @@ def check_external(work, comm):
     lmp.command("run 200")                     # x moves 7 * 2 + ... : crosses ranks
     assert calls == list(range(0, 201, 10)), calls
     assert lmp.extract_fix("e", api.LMP_STYLE_GLOBAL, api.LMP_TYPE_SCALAR) == 2.5
+    # the walls' vector: no force (never touched), positions 0 and 40, at rest
+    wall = lmp.extract_fix("w", api.LMP_STYLE_GLOBAL, api.LMP_TYPE_VECTOR)
+    np.testing.assert_array_equal(wall, [0, 0, 0, 0, 0, 40, 0, 0])
+    assert lmp.extract_fix("w", api.LMP_STYLE_GLOBAL, api.LMP_TYPE_VECTOR, 5) == 40.0
+    expect_error(lambda: lmp.extract_fix("w", api.LMP_STYLE_GLOBAL,
+                                         api.LMP_TYPE_VECTOR, 8), "out of range")
     tag = lmp.gather_atoms("id")
     m, length = lmp.gather_atoms("mass"), lmp.gather_atoms("length")
     t = 200 * 0.01
@@ -297,9 +305,26 @@ def run_same(work, comm):
         lmp.commands_list(lines)
 
 
+def check_own_communicator(comm):
+    """Each rank runs its own one-rank simulation on MPI.COMM_SELF; ``quit``
+    ends a script, not the process."""
+    from mpi4py import MPI
+    lmp = api.Dem2D(cmdargs=["-log", "none", "-screen", "none"], comm=MPI.COMM_SELF)
+    lmp.commands_string(FREE_RODS + "quit\nvariable after equal 1")
+    expect_error(lambda: lmp.extract_variable("after"), "does not exist")
+    lmp.command(f"create_lines {comm.Get_rank() + 1} type 1 length 2.0 thickness 0.5 "
+                "density 1.0 seed 4 region mid")
+    assert lmp.get_natoms() == lmp.extract_global("nlocal") == 7 + comm.Get_rank()
+    expect_error(lambda: lmp.command("run 0"), "Fix external e callback function not set")
+    lmp.commands_string("unfix e\nrun 0")
+    assert lmp.extract_global("ntimestep") == 0
+    lmp.close()
+
+
 def check_all(work, comm):
     check_scene(work, comm)
     check_external(work, comm)
+    check_own_communicator(comm)
     if os.path.exists(os.path.join(work, "in.same")):
         run_same(work, comm)
 
