@@ -88,6 +88,12 @@ class Dem2D:
                     self._screen_file.close()
             self.sim = None
 
+    @property
+    def numpy(self):
+        """LAMMPS's ``lmp.numpy`` wrapper: here every call already returns NumPy
+        arrays, so ``lmp.numpy.extract_atom("x")`` is ``lmp.extract_atom("x")``."""
+        return self
+
     def __enter__(self):
         return self
 
@@ -232,7 +238,9 @@ class Dem2D:
     def gather_atoms(self, name):
         """All rods' values of ``name`` (as :meth:`extract_atom`), on every rank,
         sorted by atom ID: a new array of shape (natoms,) or (natoms, 2).  Atom IDs
-        need not be consecutive."""
+        need not be consecutive.  LAMMPS's ``gather_atoms(name, type, count)``
+        returns a flat ctypes array instead; here the dtype and the columns
+        come from ``name``."""
         with self._errors():
             values = self.extract_atom(name)
             tags = self.extract_atom("id")
@@ -243,7 +251,8 @@ class Dem2D:
 
     def scatter_atoms(self, name, data, ids=None):
         """Set ``name`` for the rods listed, from the same ``data`` on every rank
-        (LAMMPS's ``scatter_atoms``, and ``scatter_atoms_subset`` with ``ids``).
+        (LAMMPS's ``scatter_atoms``, and ``scatter_atoms_subset`` with ``ids``;
+        no type and count arguments: they come from ``name``).
 
         Args:
             name: ``x``, ``v``, ``f``, ``omega``, ``torque``, ``theta``, ``type``,

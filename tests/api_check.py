@@ -144,7 +144,7 @@ def check_scene(work, comm):
     # extract_atom: this rank's rods, views
     n = lmp.extract_global("nlocal")
     assert int(comm.allreduce(n)) == 70
-    xl = lmp.extract_atom("x")
+    xl = lmp.numpy.extract_atom("x")
     assert xl.shape == (n, 2) and np.shares_memory(xl, lmp.sim.atom.x)
     assert np.shares_memory(lmp.extract_atom("theta"), lmp.sim.atom.avec.theta)
     rows = np.searchsorted(ids, lmp.extract_atom("id"))

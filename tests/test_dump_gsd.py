@@ -234,3 +234,26 @@ def test_thermo_unchanged_by_the_dump(tmp_path, sheared):
     b = read_thermo(str(tmp_path / "log.dem2d"))[-1]
     for key in a:
         np.testing.assert_array_equal(a[key][:3], b[key][:3])
+
+
+def test_full_disk_is_one_error_line_and_keeps_the_complete_frames(tmp_path):
+    disk = tmp_path / "disk"
+    disk.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(disk)],
+                      capture_output=True, check=False).returncode:
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        script = HEAD + "fix 1 all nve/line\ndump g all gsd 1 disk/rods.gsd\nrun 40\n"
+        proc = run_dem2d(script.replace("create_lines 30 ", "create_lines 90 "),
+                         str(tmp_path), check=False)
+        assert proc.returncode == 1
+        errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("ERROR")]
+        assert len(errors) == 1 and "Cannot write dump file disk/rods.gsd" in errors[0]
+        assert "No space left on device" in errors[0]
+        with gsd_hoomd.open(str(disk / "rods.gsd")) as traj:
+            assert 1 <= len(traj) < 41
+            for k, frame in enumerate(traj):
+                assert frame.configuration.step == k and frame.particles.N == 110
+                assert frame.particles.position.shape == (110, 3)
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)
