@@ -81,7 +81,7 @@ class Dem2D:
     # ---- life cycle ------------------------------------------------------------
     def close(self):
         """Close dumps and the log file (LAMMPS's ``close``); the instance is unusable after."""
-        if self.sim is not None:
+        if getattr(self, "sim", None) is not None:
             with self._errors():
                 self.sim.close()
                 if self._screen_file is not None:
