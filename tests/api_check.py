@@ -106,7 +106,7 @@ def check_scene(work, comm):
     me = comm.Get_rank()
     for bad, words in ((["-h"], "-h"), (["in.rods"], "call file(path)"),
                        (["-bogus"], "-bogus"), (["-echo", "loud"], "loud")):
-        expect_error(lambda: api.Dem2D(cmdargs=bad, comm=comm), words)
+        expect_error(lambda bad=bad: api.Dem2D(cmdargs=bad, comm=comm), words)
     lmp = api.Dem2D(cmdargs=["-log", os.path.join(work, f"scene{comm.Get_size()}.log"),
                              "-screen", "none", "-var", "out",
                              os.path.join(work, "scene")], comm=comm)

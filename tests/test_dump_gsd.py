@@ -257,3 +257,19 @@ def test_full_disk_is_one_error_line_and_keeps_the_complete_frames(tmp_path):
                 assert frame.particles.position.shape == (110, 3)
     finally:
         subprocess.run(["umount", str(disk)], check=True)
+
+
+def test_centres_on_a_face_stay_inside_the_float32_box():
+    """HOOMD refuses particles outside [-L/2, L/2): a wrapped centre a hair below
+    an upper face must not round up onto it in float32."""
+    from dem2d.dump.gsd import inside_float32
+    lx, ly, xy = 30.0, 24.0, 4.0
+    pos = np.array([[15 - 1e-12, 0.0], [-13.0, 12 - 1e-13], [0.0, -12.0],
+                    [1.0, 2.0], [17.0 - 1e-13, 12 - 1e-14], [-15.0, 0.0]])
+    p = inside_float32(pos, lx, ly, xy / ly)
+    f32 = np.float32
+    fy = p[:, 1].astype(float) / f32(ly)
+    fx = (p[:, 0] - f32(xy / ly) * p[:, 1].astype(float)) / f32(lx)
+    assert np.all((fx >= -0.5) & (fx < 0.5) & (fy >= -0.5) & (fy < 0.5))
+    assert np.float32(15 - 1e-12) == 15.0 and np.abs(p - pos).max() < 4e-6
+    np.testing.assert_array_equal(p[[2, 3, 5]], pos[[2, 3, 5]].astype(np.float32))

@@ -118,7 +118,8 @@ class DumpGSD(DumpCustom):
         p.N = n
         p.types = [str(t) for t in range(1, sim.atom.ntypes + 1)]
         p.typeid = (col["type"] - 1).astype(np.uint32)
-        p.position = np.column_stack([x - centre, zeros])
+        p.position = np.column_stack([inside_float32(x - centre, lx, ly, dom.xy / ly),
+                                      zeros.astype(np.float32)])
         p.orientation = np.column_stack([c, zeros, zeros, s])
         p.velocity = np.column_stack([col["vx"], col["vy"], zeros])
         p.angmom = np.column_stack([-2.0 * s * spin, zeros, zeros, 2.0 * c * spin])
@@ -169,6 +170,24 @@ class DumpGSD(DumpCustom):
         if self.trajectory is not None:
             self.trajectory.close()
             self.trajectory = None
+
+
+def inside_float32(pos, lx, ly, tilt):
+    """Centred positions as float32, each inside [-L/2, L/2) in fractional terms
+    of the float32 box, as HOOMD requires: a centre within round-off of a face
+    is moved by a float32 step or two into the box."""
+    p = pos.astype(np.float32)
+    box = np.float32([lx, ly, tilt])
+    for d in (1, 0):                     # y first: the x fraction depends on y
+        for _ in range(4):               # wrapped centres are off by round-off only
+            y = p[:, 1].astype(float)
+            frac = (p[:, 0] - box[2] * y) / box[0] if d == 0 else y / box[1]
+            high, low = frac >= 0.5, frac < -0.5
+            if not (high.any() or low.any()):
+                break
+            p[high, d] = np.nextafter(p[high, d], np.float32(-np.inf))
+            p[low, d] = np.nextafter(p[low, d], np.float32(np.inf))
+    return p
 
 
 def keep_frames_before(path, step):
