@@ -10,9 +10,11 @@ example_api.png of S(t) and of the final orientation histogram; without
 matplotlib it prints the numbers only.
 
 Run (about 20 s on one core; the first run compiles the kernels):
-    python inputs/example_api.py
+    python inputs/example_api.py [CHUNKS]        (default 20 chunks of 200 steps)
     mpirun -np 2 python -m mpi4py inputs/example_api.py
 """
+
+import sys
 
 import numpy as np
 
@@ -47,12 +49,12 @@ def drag(caller, step, nlocal, tag, x, fext):
     fext[:, 2] = -0.02 * omega
 
 
-def main():
+def main(chunks):
     lmp = lammps(cmdargs=["-log", "none", "-screen", "none"])
     lmp.commands_string(SCENE)
     lmp.set_fix_external_callback("drag", drag, lmp)
     times, order = [], []
-    for _ in range(20):
+    for _ in range(chunks):
         lmp.command("run 200")
         theta = lmp.gather_atoms("theta")          # every rod, sorted by ID
         s = abs(np.mean(np.exp(2j * theta)))
@@ -86,4 +88,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 20)

@@ -3,6 +3,7 @@ reference (tests/api_check.py) in this process and on 2 MPI ranks, and the
 same script through the API and through the ``dem2d`` program giving
 byte-identical dumps on 1 and 2 ranks."""
 
+import os
 import subprocess
 import sys
 
@@ -51,3 +52,25 @@ def test_package_exports_the_library_lazily():
     assert lammps is Dem2D and Dem2D.__module__ == "dem2d.api"
     with pytest.raises(AttributeError):
         dem2d.no_such_name       # noqa: B018
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_example_script_runs_alike_on_1_and_2_ranks(tmp_path):
+    """inputs/example_api.py under python and under mpirun -np 2 python -m mpi4py:
+    the same S(t) (printed to 4 decimals), falling from the aligned start."""
+    out = {}
+    for n in (1, 2):
+        cmd = [sys.executable, "-m", "mpi4py", f"{ROOT}/inputs/example_api.py", "3"]
+        if n > 1:
+            cmd = [mpirun_path(), "-np", "2"] + cmd
+        work = tmp_path / f"np{n}"
+        work.mkdir()
+        proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True,
+                              timeout=600, check=False,
+                              env=dict(os.environ, PYTHONPATH=ROOT))
+        assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+        out[n] = [ln for ln in proc.stdout.splitlines() if ln.startswith("t =")]
+        assert (work / "rods.gsd").exists()
+    assert out[1] == out[2] and len(out[1]) == 3
+    s = [float(ln.split("S =")[1]) for ln in out[1]]
+    assert 1.0 > s[0] > s[1] > s[2] > 0.9
