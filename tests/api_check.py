@@ -319,8 +319,10 @@ def check_own_communicator(comm):
                 "density 1.0 seed 4 region mid")
     assert lmp.get_natoms() == lmp.extract_global("nlocal") == 7 + comm.Get_rank()
     expect_error(lambda: lmp.command("run 0"), "Fix external e callback function not set")
-    lmp.commands_string("unfix e\nrun 0")
+    lmp.commands_string("unfix e\nfix a all external pf/array 2\nrun 0")
     assert lmp.extract_global("ntimestep") == 0
+    carried = [f.id for f in lmp.sim.atom.extra]     # a redefined fix replaces its state
+    assert carried.count("a") == 1 and "e" not in carried, carried
     lmp.close()
 
 

@@ -40,6 +40,9 @@ class FixExternal(Fix):
         self.user_energy = 0.0
         self.fext = np.zeros((0, 3))
         self.grow_arrays(sim.atom.nmax)
+        old = sim.modify.fixes.get(fid)          # a fix redefined with its ID
+        if old is not None and old in sim.atom.extra:
+            sim.atom.extra.remove(old)
         sim.atom.extra.append(self)
 
     def set_callback(self, callback, caller):
