@@ -76,6 +76,8 @@ class Comm:
 
     # ---- commands --------------------------------------------------------
     def set_processors(self, args):
+        if self.sim.domain.box_exist:
+            raise DemError("Processors command after simulation box is defined")
         if len(args) < 2:
             raise DemError("Illegal processors command")
         grid = []

@@ -4,7 +4,13 @@ import numpy as np
 
 from .errors import DemError
 
-MAX_GROUP = 32
+MAX_GROUP = 32   # including all, as LAMMPS
+
+
+def _bit(index):
+    """The mask bit of group ``index`` as a signed 32-bit value (group 31 is
+    the sign bit of the int32 mask array, as in LAMMPS)."""
+    return (1 << index) - (1 << 32 if index == 31 else 0)
 
 
 class Group:
@@ -18,14 +24,14 @@ class Group:
         return self.names.index(name)
 
     def bitmask(self, name):
-        return 1 << self.find(name)
+        return _bit(self.find(name))
 
     def _bit_for(self, name):
         if name not in self.names:
             if len(self.names) == MAX_GROUP:
-                raise DemError("Too many groups")
+                raise DemError(f"Too many groups (max {MAX_GROUP})")
             self.names.append(name)
-        return 1 << self.names.index(name)
+        return _bit(self.names.index(name))
 
     def command(self, args):
         sim = self.sim

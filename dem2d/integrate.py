@@ -103,7 +103,7 @@ class Verlet:
         if bad != BIG_TAG:
             if hasattr(sim.force.pair, "explain_nonfinite"):
                 sim.force.pair.explain_nonfinite()
-            raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
+            raise_nonfinite(sim, step)
 
     def run(self, nsteps):
         sim = self.sim
@@ -144,3 +144,21 @@ class Verlet:
         from .timing import run_summary
         sim = self.sim
         run_summary(sim, self.ncalls0, self.ndanger0)
+
+
+def raise_nonfinite(sim, step):
+    """Name the first cause of a non-finite state (collective): a velocity
+    (e.g. ``velocity set NaN``), then a position or angle (e.g. an infinite
+    timestep), then a force or torque."""
+    from .kernels.neighbor import rod_angles
+    atom = sim.atom
+    n = atom.nlocal
+    theta = rod_angles(atom.line, atom.avec.theta, n)
+    for what, a, b in (("velocity", atom.v, atom.omega), ("position", atom.x, theta),
+                       ("force or torque", atom.f, atom.torque)):
+        bad = int(nonfinite_tag(a, b, atom.tag, n, BIG_TAG))
+        if sim.nprocs > 1:
+            bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
+        if bad != BIG_TAG:
+            raise DemError(f"Non-finite {what} on atom {bad} at step {step}")
+    raise DemError(f"Non-finite state at step {step}")

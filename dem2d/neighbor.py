@@ -176,6 +176,9 @@ class Neighbor:
             trigger = max(0.5 * (self.skin - dbox), 0.0)
         if self.sim.nprocs > 1:
             dmax = self.sim.comm.allreduce_scalar(dmax, MPI.MAX)
+        if not math.isfinite(dmax):
+            from .integrate import raise_nonfinite
+            raise_nonfinite(self.sim, self.sim.update.ntimestep)
         flag = int(dmax > trigger * trigger)
         self.drift = 2.0 * math.sqrt(dmax) + dbox
         if flag and self.ago == max(self.every, self.delay):

@@ -87,7 +87,11 @@ def _parse_header(path, text):
         words = line.split()
         try:
             if line.endswith(("xlo xhi", "ylo yhi", "zlo zhi")):
-                box[words[2][0]] = (float(words[0]), float(words[1]))
+                lo, hi = float(words[0]), float(words[1])
+                if not (np.isfinite(hi - lo) and hi > lo):
+                    raise DataFileError(path, i, f"Box bounds are invalid or overflow: "
+                                        f"{words[2]} {words[3]} = {lo:g} {hi:g}")
+                box[words[2][0]] = (lo, hi)
             elif line.endswith("xy xz yz"):
                 if float(words[1]) != 0.0 or float(words[2]) != 0.0:
                     raise DataFileError(path, i, "xz and yz tilts must be 0 for a 2d "
@@ -352,6 +356,11 @@ def _split_by_rank(sim, path, data, bounds):
     for rank, (lo, hi) in enumerate(bounds):
         inside = np.all((xo >= lo) & (xo < hi), axis=1)
         owner[inside] = rank
+    lost = np.flatnonzero(owner < 0)
+    if len(lost):              # e.g. a box whose arithmetic lost the centre
+        raise DataFileError(path, int(data["atom_line"][lost[0]]),
+                            f"Did not assign all atoms correctly (atom "
+                            f"{int(data['tag'][lost[0]])} is in no subdomain)")
     parts = []
     for rank in range(len(bounds)):
         idx = np.flatnonzero(owner == rank)
@@ -390,6 +399,10 @@ def build_arrays(path, data):
     if len(bad):
         raise DataFileError(path, int(alines[bad[0]]), "Invalid density in Atoms "
                             "section of data file (must be > 0)")
+    bad = np.flatnonzero(a[:, 7] != 0.0)
+    if len(bad):
+        raise DataFileError(path, int(alines[bad[0]]), "Read_data atom z coord is "
+                            "non-zero for 2d simulation")
     nflag = int(np.sum(flags == 1))
     if nflag != head["nlines"]:
         raise DataFileError(path, data["head_line"].get("nlines", 1),

@@ -26,6 +26,12 @@ class ComputeReduce(Compute):
         self.inputs = [a for a in args[1:] if a != "replace"]
         if "replace" in args:
             raise DemError("compute reduce replace is not supported")
+        for word in self.inputs:
+            if word[:2] not in ("c_", "v_", "f_"):
+                try:
+                    sim.atom.peratom(word)
+                except DemError:
+                    raise DemError(f"Unknown compute reduce keyword: {word}") from None
         self.extensive = self.mode in ("sum", "sumsq", "sumabs")
         self.scalar_flag = len(self.inputs) == 1
         self.vector_flag = len(self.inputs) > 1

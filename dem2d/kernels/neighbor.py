@@ -107,6 +107,7 @@ def max_displacement_sq(x, xhold, line, btheta, thetahold, halflen, nlocal, rota
 
     For rods whose interaction depends on the end points (granular styles),
     rotation counts: an end moves at most |dr| + (l/2)|d theta|.
+    Infinite if any rod's position or angle is not finite.
     """
     dmax = 0.0
     for i in range(nlocal):
@@ -114,12 +115,14 @@ def max_displacement_sq(x, xhold, line, btheta, thetahold, halflen, nlocal, rota
         dy = x[i, 1] - xhold[i, 1]
         d = np.sqrt(dx * dx + dy * dy)
         if rotation and line[i] >= 0:
-            dth = btheta[line[i]] - thetahold[i]
-            while dth > np.pi:
-                dth -= 2.0 * np.pi
-            while dth < -np.pi:
-                dth += 2.0 * np.pi
-            d += halflen[i] * abs(dth)
+            # |dth| folded into [0, pi] by one fmod, not a loop (an infinite
+            # angle gives NaN here instead of spinning forever)
+            dth = abs(btheta[line[i]] - thetahold[i]) % (2.0 * np.pi)
+            if dth > np.pi:
+                dth = 2.0 * np.pi - dth
+            d += halflen[i] * dth
+        if not np.isfinite(d):
+            return np.inf          # a non-finite position or angle
         if d * d > dmax:
             dmax = d * d
     return dmax

@@ -1,0 +1,109 @@
+"""Reliability corpus, second wave (issue 21): malformed scripts, data and
+restart files and runtime faults each stop with exactly one ``ERROR: ...
+(file:line)`` line naming the right line, a non-zero exit and no traceback,
+on 1 rank (in process) and on 2 ranks (one ``mpirun`` for the whole batch);
+controls that LAMMPS runs must run."""
+
+import contextlib
+import io
+import os
+import subprocess
+import sys
+
+import pytest
+
+from lammps_ref import mpirun_path
+from scenes import ROOT
+from test_errors import GOOD_DATA, HEAD, PAIR, READ, check_one_error, data_with
+
+RUN = "fix 1 all nve/line\n"   # PAIR is 7 lines: this is line 8
+GROUPS = "".join(f"group g{k} id 1\n" for k in range(1, 32))   # lines 6..36
+
+
+def box_data(xlo_xhi):
+    return data_with("0 20 xlo xhi", f"{xlo_xhi} xlo xhi")
+
+
+# name: (script, data file text or None, message part, file:line it must name)
+CASES = {
+    # a state that blows up is caught in the neighbor check, never spun on
+    "overflowing_position": (PAIR + RUN + "velocity all set 1e300 0 0\ntimestep 1e10\nrun 3\n",
+                             GOOD_DATA, "Non-finite position on atom 1 at step 1", "in.bad:11"),
+    "overflowing_velocity": (PAIR + RUN + "velocity all set 1e308 0 0\n"
+                             "velocity all set 1e308 0 0 sum yes\nrun 3\n",
+                             GOOD_DATA, "Non-finite velocity on atom 1 at step 1", "in.bad:11"),
+    # data files
+    "data_box_overflow": (READ, box_data("-1e308 1e308"), "Box bounds are invalid or overflow", "data.rods:7"),
+    "data_box_empty": (READ, box_data("5 5"), "Box bounds are invalid or overflow", "data.rods:7"),
+    "data_z_nonzero": (READ, data_with("1 1 1 1 1.0 5 5 0", "1 1 1 1 1.0 5 5 0.25"),
+                       "Read_data atom z coord is non-zero for 2d simulation", "data.rods:13"),
+    # LAMMPS refuses these
+    "processors_after_box": (READ + "processors 1 1 1\n", GOOD_DATA,
+                             "Processors command after simulation box is defined", "in.bad:6"),
+    "compute_reduce_bogus": (READ + "compute r all reduce max bogus\n", GOOD_DATA,
+                             "Unknown compute reduce keyword: bogus", "in.bad:6"),
+    "too_many_groups": (READ + GROUPS + "group g32 id 2\n", GOOD_DATA,
+                        "Too many groups (max 32)", "in.bad:37"),
+}
+
+# cases raised by every rank together, run on 2 ranks in one mpirun
+MPI_BATCH = sorted(CASES)
+
+
+def setup_case(folder, name):
+    script, data, message, where = CASES[name]
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "in.bad").write_bytes(script.encode() if isinstance(script, str) else script)
+    if data is not None:
+        (folder / "data.rods").write_text(data)
+    return message, where
+
+
+class Result:
+    def __init__(self, returncode, stdout, stderr):
+        self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
+
+
+def run_in_process(folder, argv=("in.bad", "-log", "none"), stdin=None, monkeypatch=None):
+    """cli.main in this process, in ``folder``, with stdout/stderr captured."""
+    from dem2d import cli
+    home = os.getcwd()
+    out, err = io.StringIO(), io.StringIO()
+    os.environ.pop("DEM2D_DEBUG", None)
+    os.chdir(folder)
+    try:
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            rc = cli.main(list(argv))
+    finally:
+        os.chdir(home)
+    return Result(rc, out.getvalue(), err.getvalue())
+
+
+def test_corpus_is_large_enough():
+    assert len(CASES) >= 8
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_bad_input_one_rank(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run_in_process(tmp_path), message, where)
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_bad_input_two_ranks_one_batch(tmp_path):
+    folders = [tmp_path / name for name in MPI_BATCH]
+    for name, folder in zip(MPI_BATCH, folders):
+        setup_case(folder, name)
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    env.pop("DEM2D_DEBUG", None)
+    batch = os.path.join(os.path.dirname(__file__), "reliab_batch.py")
+    proc = subprocess.run([mpirun_path(), "-np", "2", sys.executable, batch,
+                           *map(str, folders)], capture_output=True, text=True,
+                          env=env, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    for name, folder in zip(MPI_BATCH, folders):
+        message, where = CASES[name][2:]
+        rc = max(int((folder / f"rc.{r}").read_text()) for r in range(2))
+        text = "".join((folder / f"{k}.{r}").read_text() for k in ("out", "err")
+                       for r in range(2))
+        check_one_error(Result(rc, text, ""), message, where)
