@@ -62,7 +62,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from .atom_vec_line import FIELDS_RESTART, layout
+from .atom_vec_line import FIELDS_RESTART, WIDTH, layout
 from .errors import DemError
 from .files import remove_quietly, temporary_name
 
@@ -487,15 +487,10 @@ def _read_header(path):
             if "xsplit" in a:
                 head["splits"] = [np.array(a["xsplit"], float),
                                   np.array(a["ysplit"], float)]
-            head["rank_counts"] = fh["atoms/rank_counts"][()].astype(np.int64)
             for key in ("boundary", "groups", "pair_style", "pair_coeffs"):
                 head[key] = json.loads(a[key])
             natoms = int(a["natoms"])
-            for name in fh["atoms"]:
-                if name != "rank_counts" and len(fh["atoms"][name]) != natoms:
-                    raise DemError(f"Invalid restart file {path}: damaged (dataset "
-                                   f"atoms/{name} has {len(fh['atoms'][name])} rows, "
-                                   f"expected {natoms})")
+            head["rank_counts"] = _check_atoms(path, fh, head)
             g = fh["neighbor"]
             head["neighbor"] = {k: (v.item() if isinstance(v, np.generic) else v)
                                 for k, v in g.attrs.items()}
@@ -526,6 +521,65 @@ def _read_header(path):
     except Exception as exc:  # h5py raises many kinds for a damaged file
         raise DemError(f"Invalid restart file {path}: damaged or truncated "
                        f"({_one_line(exc)})")
+
+
+def _check_atoms(path, fh, head):
+    """Validate the per-rod datasets as strictly as a data file: every field
+    present with its shape and kind, rows per rank summing to ``natoms``,
+    unique positive IDs, types in 1..ntypes, lineflag 0 or 1, finite numbers,
+    positive masses.  Returns the rows per rank."""
+    def bad(why):
+        return DemError(f"Invalid restart file {path}: {why}")
+
+    natoms, ntypes = int(head["natoms"]), int(head["ntypes"])
+    box = np.concatenate([head["boxlo"], head["boxhi"]])
+    if natoms < 0 or ntypes < 1 or not np.isfinite(box).all() or \
+            not (head["boxhi"] > head["boxlo"]).all() or \
+            not (np.isfinite(float(head["dt"])) and float(head["dt"]) > 0):
+        raise bad("invalid header (natoms, ntypes, box or timestep)")
+    counts = fh.get("atoms/rank_counts")
+    if counts is None or counts.dtype.kind not in "iu" or \
+            counts.shape != (int(head["nprocs"]),):
+        raise bad("missing or invalid dataset atoms/rank_counts")
+    counts = counts[()].astype(np.int64)
+    if (counts < 0).any() or counts.sum() != natoms:
+        raise bad(f"rows per rank {counts.tolist()} do not sum to {natoms} atoms")
+    for name in FIELDS_RESTART + ("f", "torque"):
+        ds = fh.get(f"atoms/{name}")
+        width = WIDTH.get(name, 1)
+        shape = (natoms,) if width == 1 else (natoms, width)
+        kinds = "iu" if name in INT_FIELDS else "f"
+        if ds is None:
+            raise bad(f"missing dataset atoms/{name}")
+        if getattr(ds, "shape", None) != shape or ds.dtype.kind not in kinds:
+            raise bad(f"dataset atoms/{name} has shape {getattr(ds, 'shape', None)} "
+                      f"and type {getattr(ds, 'dtype', None)}, expected {shape} "
+                      f"{'integers' if kinds == 'iu' else 'floats'}")
+    for name in _dataset_names(fh):
+        ds = fh[name]
+        if name.startswith("neighbor/") and (len(ds) != natoms or ds.dtype.kind != "f"):
+            raise bad(f"dataset {name} has shape {ds.shape}, expected {natoms} rows")
+    tags = fh["atoms/tag"][()]
+    if natoms and tags.min() < 1:
+        raise bad(f"invalid atom ID {tags.min()}")
+    if len(np.unique(tags)) != natoms:
+        raise bad("duplicate atom IDs")
+    chunk = _chunk_rows()
+    for start in range(0, natoms, chunk):
+        rows = slice(start, start + chunk)
+        types = fh["atoms/type"][rows]
+        if ((types < 1) | (types > ntypes)).any():
+            k = int(np.flatnonzero((types < 1) | (types > ntypes))[0])
+            raise bad(f"atom {tags[start + k]} has type {types[k]} "
+                      f"(atom types = {ntypes})")
+        if not np.isin(fh["atoms/lineflag"][rows], (0, 1)).all():
+            raise bad("invalid lineflag (must be 0 or 1)")
+        for name in FIELDS_RESTART + ("f", "torque"):
+            if name not in INT_FIELDS and not np.isfinite(fh[f"atoms/{name}"][rows]).all():
+                raise bad(f"non-finite value in atoms/{name}")
+        if not (fh["atoms/rmass"][rows] > 0).all() or (fh["atoms/length"][rows] < 0).any():
+            raise bad("invalid mass or length (mass must be > 0, length >= 0)")
+    return counts
 
 
 def _text(value):

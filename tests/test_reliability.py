@@ -107,3 +107,64 @@ def test_bad_input_two_ranks_one_batch(tmp_path):
         text = "".join((folder / f"{k}.{r}").read_text() for k in ("out", "err")
                        for r in range(2))
         check_one_error(Result(rc, text, ""), message, where)
+
+
+# ---- restart files: every field validated as strictly as a data file ----------
+def _set(name, row, value):
+    def edit(fh):
+        fh[name][row] = value
+    return edit
+
+
+def _replace(name, make):
+    def edit(fh):
+        old = fh[name][()]
+        del fh[name]
+        fh[name] = make(old)
+    return edit
+
+
+def _delete(name):
+    def edit(fh):
+        del fh[name]
+    return edit
+
+
+RESTART_CASES = {
+    "type_above_ntypes": (_set("atoms/type", 1, 5), "atom 2 has type 5 (atom types = 1)"),
+    "type_zero": (_set("atoms/type", 0, 0), "atom 1 has type 0"),
+    "duplicate_id": (_set("atoms/tag", 1, 1), "duplicate atom IDs"),
+    "negative_id": (_set("atoms/tag", 0, -3), "invalid atom ID -3"),
+    "missing_velocity": (_delete("atoms/v"), "missing dataset atoms/v"),
+    "missing_rank_counts": (_delete("atoms/rank_counts"), "missing or invalid dataset atoms/rank_counts"),
+    "float_types": (_replace("atoms/type", lambda a: a.astype(float)), "dataset atoms/type has shape"),
+    "short_theta": (_replace("atoms/theta", lambda a: a[:1]), "dataset atoms/theta has shape"),
+    "x_one_column": (_replace("atoms/x", lambda a: a[:, 0]), "dataset atoms/x has shape"),
+    "counts_wrong_sum": (_replace("atoms/rank_counts", lambda a: a + 1), "rows per rank [3] do not sum to 2 atoms"),
+    "nan_position": (_set("atoms/x", 0, [float("nan"), 1.0]), "non-finite value in atoms/x"),
+    "zero_mass": (_set("atoms/rmass", 0, 0.0), "invalid mass or length"),
+    "bad_lineflag": (_set("atoms/lineflag", 0, 3), "invalid lineflag"),
+}
+
+
+@pytest.fixture(scope="module")
+def good_restart(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("restart")
+    (folder / "data.rods").write_text(GOOD_DATA)
+    (folder / "in.bad").write_text(PAIR + RUN + "run 2\nwrite_restart good.h5\n")
+    result = run_in_process(folder)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return folder / "good.h5"
+
+
+@pytest.mark.parametrize("name", sorted(RESTART_CASES))
+def test_bad_restart_file(tmp_path, good_restart, name):
+    import h5py
+    edit, message = RESTART_CASES[name]
+    target = tmp_path / "bad.h5"
+    target.write_bytes(good_restart.read_bytes())
+    with h5py.File(target, "r+") as fh:
+        edit(fh)
+    (tmp_path / "in.bad").write_text(HEAD + "read_restart bad.h5\n" + RUN + "run 1\n")
+    check_one_error(run_in_process(tmp_path), f"Invalid restart file bad.h5: {message}",
+                    "in.bad:5")
