@@ -82,11 +82,17 @@ def main(argv=None):
         extra_vars = []
         if script is None:
             script, extra_vars = default_scene()
-        screen = sys.stdout
+        screen, err = sys.stdout, None
         if opts["screen"] == "none":
             screen = None
         elif opts["screen"] != "stdout" and world.Get_rank() == 0:
-            screen = open(opts["screen"], "w", buffering=1)
+            try:
+                screen = open(opts["screen"], "w", buffering=1)
+            except OSError as exc:
+                err = f"Cannot open screen file {opts['screen']}: {exc.strerror}"
+        err = world.bcast(err)
+        if err:
+            raise DemError(err)
         sim = Simulation(world=world, screen=screen, logname=opts["log"],
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
@@ -126,10 +132,16 @@ def _fail(sim, line, command, collective):
     printed = False
 
     def report():
-        sys.stdout.flush()
+        try:
+            sys.stdout.flush()
+        except OSError:              # stdout on a full disk: stderr still works
+            pass
         print(text, file=sys.stderr, flush=True)
         if sim is not None and sim.logfile is not None:
-            sim.logfile.write(text + "\n")
+            try:
+                sim.logfile.write(text + "\n")
+            except OSError:          # the log's disk is full: stderr has it
+                pass
 
     if world.Get_rank() == 0 or collective is False:
         report()
@@ -145,8 +157,8 @@ def _fail(sim, line, command, collective):
                     report()
                 world.Abort(1)
             time.sleep(0.01)
-    if sim is not None and sim.logfile is not None:
-        sim.logfile.close()
+    if sim is not None:
+        sim.close_stream("logfile")
     return 1
 
 

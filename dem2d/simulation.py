@@ -35,8 +35,8 @@ class Simulation:
         self.screen = screen if self.me == 0 else None
         self.progress_shown = False   # a live progress line is on the screen
         self.logfile = None
-        if self.me == 0 and logname not in (None, "none"):
-            self.open_log(logname)
+        self.logname = None
+        self.open_log(logname)
         self.units = None  # set by `units`; LAMMPS default is lj
         self.dimension = 3
         self.timer = Timer(self)
@@ -61,18 +61,21 @@ class Simulation:
 
     # ---- screen and log -------------------------------------------------
     def open_log(self, path, append=False):
-        """Switch the log file (LAMMPS ``log`` command / ``-log``)."""
-        if self.me != 0:
-            return
-        if self.logfile is not None:
-            self.logfile.close()
-            self.logfile = None
-        if path in (None, "none"):
-            return
-        try:
-            self.logfile = open(path, "a" if append else "w", buffering=1)
-        except OSError as exc:
-            raise DemError(f"Cannot open logfile {path}: {exc.strerror}")
+        """Switch the log file (LAMMPS ``log`` command / ``-log``); collective,
+        so a log that cannot be opened stops every rank together."""
+        err = None
+        if self.me == 0:
+            self.close_stream("logfile")
+            if path not in (None, "none"):
+                try:
+                    self.logfile = open(path, "a" if append else "w", buffering=1)
+                    self.logname = path
+                except OSError as exc:
+                    err = f"Cannot open logfile {path}: {exc.strerror}"
+        if self.nprocs > 1:
+            err = self.world.bcast(err)
+        if err:
+            raise DemError(err)
 
     def message(self, text, screen=True, log=True):
         """Print a line on rank 0 to the screen and/or the log file."""
@@ -82,24 +85,48 @@ class Simulation:
             if self.progress_shown:
                 from .progress import clear
                 clear(self)
-            self.screen.write(text + "\n")
+            self._write("screen", text)
         if log and self.logfile is not None:
-            self.logfile.write(text + "\n")
+            self._write("logfile", text)
+
+    def _write(self, which, text):
+        """A line to the screen or log; a full disk or a closed pipe stops the
+        run with one ERROR line (on stderr: that stream is dropped first)."""
+        try:
+            getattr(self, which).write(text + "\n")
+        except OSError as exc:
+            raise self._stream_error(which, exc)
+
+    def _stream_error(self, which, exc):
+        self.close_stream(which)
+        name = f"log file {self.logname}" if which == "logfile" else "screen"
+        return DemError(f"Cannot write to {name}: {exc.strerror}", collective=False)
+
+    def close_stream(self, which):
+        stream = getattr(self, which)
+        setattr(self, which, None)
+        if stream is not None and stream is not sys.stdout:
+            try:
+                stream.close()
+            except OSError:
+                pass
 
     def warning(self, text):
         self.message(f"WARNING: {text}")
 
     def flush(self):
-        for stream in (self.screen, self.logfile):
+        for which in ("screen", "logfile"):
+            stream = getattr(self, which)
             if stream is not None:
-                stream.flush()
+                try:
+                    stream.flush()
+                except OSError as exc:
+                    raise self._stream_error(which, exc)
 
     def close(self):
         self.output.close()
         self.flush()
-        if self.logfile is not None:
-            self.logfile.close()
-            self.logfile = None
+        self.close_stream("logfile")
 
     # ---- helpers used by many styles -----------------------------------
     def require_box(self, what):

@@ -168,3 +168,67 @@ def test_bad_restart_file(tmp_path, good_restart, name):
     (tmp_path / "in.bad").write_text(HEAD + "read_restart bad.h5\n" + RUN + "run 1\n")
     check_one_error(run_in_process(tmp_path), f"Invalid restart file bad.h5: {message}",
                     "in.bad:5")
+
+
+# ---- file faults: full disk (a 64 KiB tmpfs), read-only folder, /dev/full ------
+def _mount(folder, options):
+    folder.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(folder)],
+                      capture_output=True).returncode != 0:
+        pytest.skip("cannot mount a tmpfs here")
+
+
+@pytest.fixture
+def tiny(tmp_path):
+    """A 64 KiB disk and a read-only one, beside the good data file."""
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    disks = []
+    try:
+        for name, options in (("disk", "size=64k"), ("ro", "ro,size=64k")):
+            _mount(tmp_path / name, options)
+            disks.append(tmp_path / name)
+        yield tmp_path
+    finally:
+        for disk in disks:
+            subprocess.run(["umount", str(disk)], check=True)
+
+
+CHATTY = (READ + "variable i loop 4000\nlabel again\n"
+          "print 'a line of about eighty characters, written four thousand times to the log'\n"
+          "next i\njump SELF again\n")
+
+
+def run_subprocess(folder, args, nprocs=1, stdin=subprocess.DEVNULL, timeout=120):
+    cmd = [sys.executable, "-m", "dem2d", *args]
+    if nprocs > 1:
+        cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    env.pop("DEM2D_DEBUG", None)
+    return subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=env,
+                          timeout=timeout, stdin=stdin)
+
+
+@pytest.mark.parametrize("nprocs", [1, 2])
+def test_log_on_full_disk(tiny, nprocs):
+    (tiny / "in.bad").write_text(CHATTY)
+    proc = run_subprocess(tiny, ["in.bad", "-log", "disk/log.txt", "-screen", "none"],
+                          nprocs=nprocs)
+    check_one_error(proc, "Cannot write to log file disk/log.txt: No space left on device",
+                    "in.bad:")
+
+
+def test_log_command_on_full_disk_in_process(tiny):
+    (tiny / "in.bad").write_text("log disk/log.txt\n" + CHATTY)
+    check_one_error(run_in_process(tiny), "Cannot write to log file disk/log.txt: "
+                    "No space left on device", "in.bad:")
+
+
+@pytest.mark.parametrize("option", ["-screen", "-log"])
+def test_screen_or_log_in_read_only_folder(tiny, option):
+    (tiny / "in.bad").write_text(READ)
+    args = ["in.bad", "-log", "none", option, "ro/out.txt"]
+    proc = run_in_process(tiny, argv=args)
+    what = "screen file" if option == "-screen" else "logfile"
+    assert proc.returncode != 0
+    assert proc.stderr.count("ERROR") == 1 and \
+        f"ERROR: Cannot open {what} ro/out.txt: Read-only file system" in proc.stderr, proc.stderr
