@@ -29,3 +29,18 @@ def write_atomic(path, text):
     except OSError:
         remove_quietly(tmp)
         raise
+
+
+def space_error(path, what, need):
+    """The ERROR text when the folder of ``path`` has fewer than ``need`` bytes
+    free, else None (checked before HDF5 writes: HDF5 handles a disk that
+    fills mid-write badly, up to crashing the process)."""
+    try:
+        st = os.statvfs(os.path.dirname(os.path.abspath(path)))
+    except OSError as exc:
+        return f"Cannot write {what} file {path}: {exc.strerror}"
+    free = st.f_bavail * st.f_frsize
+    if free < need:
+        return (f"Cannot write {what} file {path}: not enough disk space "
+                f"({need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free)")
+    return None

@@ -64,7 +64,7 @@ from mpi4py import MPI
 
 from .atom_vec_line import FIELDS_RESTART, WIDTH, layout
 from .errors import DemError
-from .files import remove_quietly, temporary_name
+from .files import remove_quietly, space_error, temporary_name
 
 FORMAT = "dem2d restart"
 VERSION = 1
@@ -299,11 +299,10 @@ def write_restart(sim, path):
         extra_attrs.append((prefix, getattr(fix, "style", ""), kind))
     chunk = _chunk_rows()
     pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
-    folder = os.path.dirname(os.path.abspath(path))
     tmp = temporary_name(path)
     fh, err = None, None
     if me == 0:
-        err = _space_check(path, folder, tables)
+        err = _space_check(path, tables)
     if me == 0 and err is None:
         try:
             fh = h5py.File(tmp, "w")
@@ -380,23 +379,14 @@ def _stream(sim, fh, table, chunk, pause):
                 time.sleep(pause)
 
 
-def _space_check(path, folder, tables):
-    """An error message when the folder cannot hold the file (checked before
-    writing: HDF5 handles a full disk badly, up to crashing the process)."""
+def _space_check(path, tables):
+    """An error message when the folder cannot hold the file."""
     need = 1 << 20
     for table in tables:
         rows = int(sum(table.counts))
         for _, dt, trail in table.specs:
             need += rows * np.dtype(dt).itemsize * int(np.prod(trail, dtype=np.int64))
-    try:
-        st = os.statvfs(folder)
-    except OSError as exc:
-        return f"Cannot write restart file {path}: {exc.strerror}"
-    free = st.f_bavail * st.f_frsize
-    if free < need:
-        return (f"Cannot write restart file {path}: not enough disk space "
-                f"({need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free)")
-    return None
+    return space_error(path, "restart", need)
 
 
 def _one_line(exc):

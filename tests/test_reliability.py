@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from lammps_ref import mpirun_path
@@ -232,3 +233,34 @@ def test_screen_or_log_in_read_only_folder(tiny, option):
     assert proc.returncode != 0
     assert proc.stderr.count("ERROR") == 1 and \
         f"ERROR: Cannot open {what} ro/out.txt: Read-only file system" in proc.stderr, proc.stderr
+
+
+def test_vtkhdf_fills_disk_mid_run(tmp_path):
+    """Frames of 600 rods into a 3 MiB disk: one ERROR line once it is nearly
+    full, and every step the file claims holds its rods' end points."""
+    import h5py
+    from scenes import jittered_rods, write_scene
+    disk = tmp_path / "disk"
+    _mount(disk, "size=3m")
+    try:
+        write_scene(str(tmp_path / "data.rods"), jittered_rods(20, 30, 5.0, 0.4, seed=3),
+                    temperature=1.0, seed=8)
+        (tmp_path / "in.bad").write_text(
+            READ.replace("read_data", "neighbor 0.5 bin\nread_data")
+            + "pair_style line/lj 7.5\npair_coeff * * 1 1 1 1 2.5\n" + RUN
+            + "timestep 0.001\ndump 1 all vtkhdf 1 disk/rods.vtkhdf\nrun 200\n")
+        proc = run_in_process(tmp_path)
+        check_one_error(proc, "Cannot write dump file disk/rods.vtkhdf: not enough disk "
+                        "space", "in.bad:12")
+        assert len(proc.stderr.splitlines()) < 5, proc.stderr[:3000]
+        with h5py.File(disk / "rods.vtkhdf", "r") as fh:
+            g = fh["VTKHDF"]
+            nsteps = int(g["Steps"].attrs["NSteps"])
+            assert 3 < nsteps < 200
+            offsets = g["Steps/PointOffsets"][()]
+            for k in range(nsteps):
+                pts = g["Points"][offsets[k]:offsets[k] + 1200]
+                assert len(pts) == 1200 and np.all(np.abs(pts[:, :2]).sum(axis=1) > 0)
+                assert np.all((pts[:, 0] > -10) & (pts[:, 0] < 200))
+    finally:
+        subprocess.run(["umount", str(disk)], check=True)

@@ -26,7 +26,7 @@ import xml.sax.saxutils as xml
 import numpy as np
 
 from ..errors import DemError
-from ..files import remove_quietly, temporary_name, write_atomic
+from ..files import remove_quietly, space_error, temporary_name, write_atomic
 from ..registry import register
 from .custom import DumpCustom
 
@@ -160,6 +160,14 @@ class DumpVTKHDF(DumpRods):
         points, cells = self.frame()
         if sim.me != 0:
             return
+        # HDF5 on a full disk floods stderr, may crash at exit and leaves steps
+        # without their data: a frame is written only when twice its size
+        # plus room for one new chunk of every dataset is free
+        need = 2 * (points.nbytes + sum(v.nbytes for v in cells.values())
+                    + 41 * len(points)) + (1 << 20)
+        err = space_error(self.filename, "dump", need)
+        if err:
+            raise DemError(err, collective=False)
         try:
             if not self.created:
                 with h5py.File(self.filename, "w") as fh:
@@ -167,9 +175,9 @@ class DumpVTKHDF(DumpRods):
                 self.created = True
             with h5py.File(self.filename, "a") as fh:
                 self._append_step(fh["VTKHDF"], points, cells)
-        except OSError as exc:
-            raise DemError(f"Cannot write dump file {self.filename}: {exc}",
-                           collective=False)
+        except (OSError, RuntimeError, ValueError) as exc:
+            raise DemError(f"Cannot write dump file {self.filename}: "
+                           f"{' '.join(str(exc).split())}", collective=False)
 
     @staticmethod
     def _layout(fh, cells):
