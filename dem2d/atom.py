@@ -109,6 +109,39 @@ class Atom:
         self.avec = AtomVecLine(self)
 
     # ---- global information ---------------------------------------------
+    def count_owned(self):
+        """Rods owned by all ranks now (collective; ``natoms`` is unchanged)."""
+        return int(self.sim.world.allreduce(self.nlocal))
+
+    def first_nonfinite(self, forces=True):
+        """(what, smallest tag) of the first non-finite per-rod state, in the
+        order of causes: velocity, position or angle, force or torque; None if
+        all is finite (collective)."""
+        from mpi4py import MPI
+        from .kernels.integrate import nonfinite_tag
+        from .kernels.neighbor import rod_angles
+        n, none = self.nlocal, 2 ** 62
+        theta = rod_angles(self.line, self.avec.theta, n)
+        checks = [("velocity", self.v, self.omega), ("position", self.x, theta)]
+        if forces:
+            checks.append(("force or torque", self.f, self.torque))
+        for what, a, b in checks:
+            bad = int(self.sim.world.allreduce(int(nonfinite_tag(a, b, self.tag, n, none)),
+                                               op=MPI.MIN))
+            if bad != none:
+                return what, bad
+        return None
+
+    def require_writable(self, what):
+        """Writers refuse a system that lost rods since ``natoms`` was set
+        (LAMMPS: "Atom count is inconsistent, cannot write restart file") or
+        that holds a NaN or infinite value."""
+        if self.count_owned() != self.natoms:
+            raise DemError(f"Atom count is inconsistent, cannot write {what} file")
+        bad = self.first_nonfinite(forces=what == "restart")   # a restart holds f
+        if bad is not None:
+            raise DemError(f"Non-finite {bad[0]} of atom {bad[1]}, cannot write {what} file")
+
     def count_global(self):
         self.natoms = int(self.sim.world.allreduce(self.nlocal))
         return self.natoms

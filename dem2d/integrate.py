@@ -148,17 +148,9 @@ class Verlet:
 
 def raise_nonfinite(sim, step):
     """Name the first cause of a non-finite state (collective): a velocity
-    (e.g. ``velocity set NaN``), then a position or angle (e.g. an infinite
-    timestep), then a force or torque."""
-    from .kernels.neighbor import rod_angles
-    atom = sim.atom
-    n = atom.nlocal
-    theta = rod_angles(atom.line, atom.avec.theta, n)
-    for what, a, b in (("velocity", atom.v, atom.omega), ("position", atom.x, theta),
-                       ("force or torque", atom.f, atom.torque)):
-        bad = int(nonfinite_tag(a, b, atom.tag, n, BIG_TAG))
-        if sim.nprocs > 1:
-            bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
-        if bad != BIG_TAG:
-            raise DemError(f"Non-finite {what} on atom {bad} at step {step}")
-    raise DemError(f"Non-finite state at step {step}")
+    (e.g. ``velocity set`` overflowing), then a position or angle (e.g. an
+    infinite timestep), then a force or torque."""
+    bad = sim.atom.first_nonfinite()
+    if bad is None:
+        raise DemError(f"Non-finite state at step {step}")
+    raise DemError(f"Non-finite {bad[0]} on atom {bad[1]} at step {step}")

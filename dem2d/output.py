@@ -26,6 +26,7 @@ class Thermo:
         self.normuser = None
         self.flush = False
         self.lost = "error"
+        self.lostbefore = False
         self.format_float = None
         self.format_int = None
         self.format_line = None
@@ -211,17 +212,24 @@ class Thermo:
             sim.flush()
 
     def check_lost(self):
+        """LAMMPS's Thermo::lost_check (collective): error, or warn once and
+        take the new count, or ignore (the count stays: writers then refuse)."""
         sim = self.sim
         before = sim.atom.natoms
-        now = sim.atom.count_global()
+        now = sim.atom.count_owned()
         if now == before or self.lost == "ignore":
             return
+        step = sim.update.ntimestep
         if self.lost == "error":
             hint = ""
             if any(getattr(f, "style", "") == "wall/gran" for f in sim.modify.fixes.values()):
                 hint = " (rods left the box, e.g. through a wall: reduce the timestep)"
-            raise DemError(f"Lost atoms: original {before} current {now}{hint}")
-        sim.warning(f"Lost atoms: original {before} current {now}")
+            raise DemError(f"Lost atoms: original {before} current {now} at step "
+                           f"{step}{hint}")
+        if not self.lostbefore:
+            sim.warning(f"Lost atoms: original {before} current {now} at step {step}")
+        self.lostbefore = True
+        sim.atom.natoms = now
 
 
 def _yes_no(val, what):
@@ -292,6 +300,10 @@ class Output:
         self.thermo.compute()
 
     def write(self, step):
+        due = self.thermo_step(step) and step != self.sim.update.firststep
+        if due or any(d.due(step) for d in self.dumps.values()) or \
+                (self.restart is not None and self.restart.due(step)):
+            self.thermo.check_lost()        # before any output of this step
         wrote = False
         for dump in self.dumps.values():
             if dump.due(step):

@@ -268,6 +268,7 @@ def write_restart(sim, path):
     """Write the whole state to ``path`` (collective; rank 0 does the I/O)."""
     import h5py
     atom, world, nb = sim.atom, sim.world, sim.neighbor
+    atom.require_writable("restart")
     me = sim.me
     n = atom.nlocal
     counts = world.allgather(n)

@@ -11,7 +11,7 @@ def run_summary(sim, ncalls0, ndanger0):
     nsteps = update.ntimestep - update.firststep
     loop = MPI.Wtime() - update.run_start
     loop = world.allreduce(loop, op=MPI.MAX)
-    natoms = sim.atom.count_global()
+    natoms = sim.atom.count_owned()
     msg = sim.message
     msg(f"Loop time of {loop:g} on {sim.nprocs} procs for {nsteps} steps "
         f"with {natoms} atoms\n")

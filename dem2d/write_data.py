@@ -30,6 +30,7 @@ def write_data(sim, args):
         else:
             raise DemError(f"Illegal write_data keyword {args[i]}")
     atom, avec, dom = sim.atom, sim.atom.avec, sim.domain
+    atom.require_writable("data")
     n = atom.nlocal
     rows = avec.pack_data()
     x, image = rows["x"], rows["image"]

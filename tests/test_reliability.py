@@ -15,6 +15,7 @@ import pytest
 
 from lammps_ref import mpirun_path
 from scenes import ROOT
+from test_runtime_faults import two_rods
 from test_errors import GOOD_DATA, HEAD, PAIR, READ, check_one_error, data_with
 
 RUN = "fix 1 all nve/line\n"   # PAIR is 7 lines: this is line 8
@@ -46,6 +47,34 @@ CASES = {
     "too_many_groups": (READ + GROUPS + "group g32 id 2\n", GOOD_DATA,
                         "Too many groups (max 32)", "in.bad:37"),
 }
+
+# rods flying out through a fixed boundary (rod 2 leaves at step 28, rod 1 at 68)
+FIXED = PAIR.replace("boundary p p p", "boundary f f p") + RUN + \
+    "velocity all set 50 0 0 units box\n"               # line 9
+FLYING = two_rods((2, 5, 4, 5), (12, 15, 14, 15))
+OVERFLOW = "velocity all set 1e308 0 0\nvelocity all set 1e308 0 0 sum yes\n"
+CASES.update({
+    # lost rods are caught before any output of the step, restart files included
+    "lost_before_restart": (FIXED + "restart 5 r.*.h5\nthermo 100\nrun 50\n", FLYING,
+                            "Lost atoms: original 2 current 1 at step 30", "in.bad:12"),
+    "lost_before_dump": (FIXED + "dump d all custom 15 d.txt id x\nrun 50\n", FLYING,
+                         "Lost atoms: original 2 current 1 at step 30", "in.bad:11"),
+    "lost_ignored_write_restart": (FIXED + "thermo_modify lost ignore\nrun 50\n"
+                                   "write_restart r.h5\n", FLYING,
+                                   "Atom count is inconsistent, cannot write restart file",
+                                   "in.bad:12"),
+    "lost_ignored_write_data": (FIXED + "thermo_modify lost ignore\nrun 50\n"
+                                "write_data r.data\n", FLYING,
+                                "Atom count is inconsistent, cannot write data file",
+                                "in.bad:12"),
+    # writers refuse NaN or infinite state, naming the rod
+    "write_data_infinite_velocity": (PAIR + OVERFLOW + "write_data w.data\n", GOOD_DATA,
+                                     "Non-finite velocity of atom 1, cannot write data file",
+                                     "in.bad:10"),
+    "write_restart_infinite_velocity": (PAIR + OVERFLOW + "write_restart w.h5\n", GOOD_DATA,
+                                        "Non-finite velocity of atom 1, cannot write "
+                                        "restart file", "in.bad:10"),
+})
 
 # cases raised by every rank together, run on 2 ranks in one mpirun
 MPI_BATCH = sorted(CASES)
@@ -88,6 +117,22 @@ def test_corpus_is_large_enough():
 def test_bad_input_one_rank(tmp_path, name):
     message, where = setup_case(tmp_path, name)
     check_one_error(run_in_process(tmp_path), message, where)
+    assert not list(tmp_path.glob("*.tmp*")) and not list(tmp_path.glob(".*.tmp*"))
+    if name == "lost_before_restart":      # the checkpoints before the loss are whole
+        assert sorted(p.name for p in tmp_path.glob("r.*.h5")) == \
+            sorted(f"r.{k}.h5" for k in range(5, 30, 5))
+
+
+def test_lost_warn_warns_once(tmp_path):
+    """Both rods leave (steps 28 and 68): LAMMPS warns once, at the first loss."""
+    (tmp_path / "data.rods").write_text(FLYING)
+    (tmp_path / "in.bad").write_text(FIXED + "thermo_modify lost warn\nthermo 10\n"
+                                     "run 100\nwrite_data after.data\n")
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    warnings = [ln for ln in proc.stdout.splitlines() if ln.startswith("WARNING")]
+    assert warnings == ["WARNING: Lost atoms: original 2 current 1 at step 30"]
+    assert "0 atoms" in (tmp_path / "after.data").read_text()
 
 
 @pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
