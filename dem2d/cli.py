@@ -6,6 +6,7 @@ traceback appears only with ``DEM2D_DEBUG=1``.
 """
 
 import os
+import signal
 import sys
 import time
 import traceback
@@ -69,8 +70,27 @@ def default_scene():
         return os.path.join(here, "..", "inputs", "in.pour"), []
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as SIGINT: temporaries removed, one ERROR line."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:            # not the main thread: leave signals alone
+        return _main(argv)
+    try:
+        return _main(argv)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv):
     sim = None
     try:
         from mpi4py import MPI
@@ -106,12 +126,17 @@ def main(argv=None):
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
         return _fail(sim, err.line(), getattr(err, "command", None), err.collective)
-    except KeyboardInterrupt:
-        return _fail(sim, "ERROR: interrupted", None, False)
+    except KeyboardInterrupt as exc:
+        from .files import remove_pending
+        remove_pending()
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        where = getattr(exc, "where", None)
+        loc = f" ({where[0]}:{where[1]})" if where else ""
+        return _fail(sim, f"ERROR: {what}{loc}", None, None)
     except Exception as exc:  # an internal error is still reported as one line
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
-        where = sim.input.where() if sim is not None else None
+        where = getattr(exc, "where", None)
         loc = f" ({where[0]}:{where[1]})" if where else ""
         return _fail(sim, f"ERROR: internal error: {type(exc).__name__}: {exc}{loc}",
                      None, None)

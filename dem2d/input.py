@@ -200,6 +200,13 @@ class Input:
             if getattr(err, "command", None) is None:
                 err.command = text
             raise
+        except BaseException as exc:   # an interrupt or internal error: keep the line
+            if getattr(exc, "where", None) is None:
+                try:
+                    exc.where = where
+                except AttributeError:
+                    pass
+            raise
         finally:
             self._current = previous
 

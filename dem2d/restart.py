@@ -64,7 +64,8 @@ from mpi4py import MPI
 
 from .atom_vec_line import FIELDS_RESTART, WIDTH, layout
 from .errors import DemError
-from .files import remove_quietly, space_error, temporary_name
+from . import files
+from .files import real_target, remove_quietly, space_error, temporary_name
 
 FORMAT = "dem2d restart"
 VERSION = 1
@@ -300,12 +301,17 @@ def write_restart(sim, path):
         extra_attrs.append((prefix, getattr(fix, "style", ""), kind))
     chunk = _chunk_rows()
     pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
-    tmp = temporary_name(path)
-    fh, err = None, None
+    fh, err, tmp, real = None, None, None, None
     if me == 0:
-        err = _space_check(path, tables)
+        try:
+            real = real_target(path)          # a link stays a link
+            tmp = temporary_name(real)
+            err = _space_check(path, tables)
+        except OSError as exc:
+            err = f"Cannot write restart file {path}: {exc.strerror}"
     if me == 0 and err is None:
         try:
+            files.track(tmp)
             fh = h5py.File(tmp, "w")
             _header(sim, fh, counts, neighbor_state, rotation)
             for table in tables:
@@ -319,7 +325,8 @@ def write_restart(sim, path):
             err = f"Cannot write restart file {path}: {_one_line(exc)}"
             if fh is not None:
                 fh.close()
-                remove_quietly(tmp)
+            remove_quietly(tmp)
+            files.done(tmp)
             fh = None
     err = world.bcast(err)
     if err:
@@ -331,7 +338,8 @@ def write_restart(sim, path):
             fh.attrs["complete"] = 1
             fh.close()
             fh = None
-            os.replace(tmp, path)
+            os.replace(tmp, real)
+            files.done(tmp)
     except OSError as exc:
         if fh is not None:
             try:
@@ -339,6 +347,7 @@ def write_restart(sim, path):
             except (OSError, RuntimeError):
                 pass
         remove_quietly(tmp)
+        files.done(tmp)
         raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
                        collective=False)
     world.Barrier()

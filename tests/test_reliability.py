@@ -7,8 +7,10 @@ controls that LAMMPS runs must run."""
 import contextlib
 import io
 import os
+import signal
 import subprocess
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -309,3 +311,85 @@ def test_vtkhdf_fills_disk_mid_run(tmp_path):
                 assert np.all((pts[:, 0] > -10) & (pts[:, 0] < 200))
     finally:
         subprocess.run(["umount", str(disk)], check=True)
+
+
+# ---- atomic writes: links, devices, stale temporaries, signals ----------------
+WRITERS = {"write_data": "write_data {}\n", "write_restart": "write_restart {}\n"}
+
+
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+def test_write_through_symlink_keeps_the_link(tmp_path, writer):
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    (tmp_path / "real").mkdir()
+    (tmp_path / "real" / "target").write_text("old")
+    os.symlink("real/target", tmp_path / "link")
+    (tmp_path / "in.bad").write_text(READ + WRITERS[writer].format("link"))
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert os.path.islink(tmp_path / "link")
+    assert (tmp_path / "real" / "target").read_bytes() != b"old"
+    assert sorted(os.listdir(tmp_path / "real")) == ["target"]
+
+
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+def test_write_to_device_is_refused(tmp_path, writer):
+    import stat
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    (tmp_path / "in.bad").write_text(READ + WRITERS[writer].format("/dev/full"))
+    what = "data" if writer == "write_data" else "restart"
+    check_one_error(run_in_process(tmp_path), f"Cannot write {what} file /dev/full: "
+                    "not a regular file", "in.bad:6")
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def _dead_pid():
+    pid = 4_000_000
+    while True:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return pid
+        pid += 1
+
+
+def test_stale_temporaries_of_the_target_are_removed(tmp_path):
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    dead, alive = _dead_pid(), os.getppid()
+    others = [f".out.data.tmp{alive}", f".other.data.tmp{dead}", f".out.data.tmp{dead}x",
+              "out.data.tmp1"]
+    for name in others + [f".out.data.tmp{dead}"]:
+        (tmp_path / name).write_text("stale")
+    (tmp_path / "in.bad").write_text(READ + "write_data out.data\n")
+    assert run_in_process(tmp_path).returncode == 0
+    left = sorted(p.name for p in tmp_path.iterdir() if "tmp" in p.name)
+    assert left == sorted(others)
+
+
+@pytest.mark.parametrize("sig,nprocs", [(signal.SIGTERM, 1), (signal.SIGINT, 1),
+                                        (signal.SIGTERM, 2)])
+def test_signal_during_restart_write(tmp_path, sig, nprocs):
+    """A writer slowed to 0.3 s per row is signalled mid-file: one ERROR line,
+    the temporary is removed and the previous file is intact."""
+    if nprocs > 1 and mpirun_path() is None:
+        pytest.skip("no mpirun")
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    (tmp_path / "r.h5").write_text("previous")
+    (tmp_path / "in.bad").write_text(PAIR + RUN + "run 1\nwrite_restart r.h5\n")
+    env = dict(os.environ, PYTHONPATH=ROOT, DEM2D_RESTART_CHUNK="1",
+               DEM2D_RESTART_SLEEP="0.3")
+    env.pop("DEM2D_DEBUG", None)
+    cmd = [sys.executable, "-m", "dem2d", "in.bad", "-log", "none"]
+    if nprocs > 1:
+        cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
+    proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not list(tmp_path.glob(".r.h5.tmp*")):
+        assert proc.poll() is None and time.monotonic() < deadline, proc.communicate()
+        time.sleep(0.02)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=60)
+    what = "terminated (SIGTERM)" if sig == signal.SIGTERM else "interrupted"
+    check_one_error(Result(proc.returncode, out, err), what, "in.bad:10")
+    assert (tmp_path / "r.h5").read_text() == "previous"
+    assert not list(tmp_path.glob(".*tmp*"))

@@ -26,7 +26,7 @@ import xml.sax.saxutils as xml
 import numpy as np
 
 from ..errors import DemError
-from ..files import remove_quietly, space_error, temporary_name, write_atomic
+from ..files import pending, real_target, space_error, temporary_name, write_atomic
 from ..registry import register
 from .custom import DumpCustom
 
@@ -107,10 +107,11 @@ class DumpVTK(DumpRods):
         n = len(points) // 2
         mesh = meshio.Mesh(points, [("line", np.arange(2 * n).reshape(n, 2))],
                            cell_data={k: [v] for k, v in cells.items()})
-        tmp = temporary_name(path)
         try:
-            meshio.write(tmp, mesh, file_format="vtu")
-            os.replace(tmp, path)
+            real = real_target(path)
+            with pending(temporary_name(real)) as tmp:
+                meshio.write(tmp, mesh, file_format="vtu")
+                os.replace(tmp, real)
             rel = os.path.relpath(path, os.path.dirname(os.path.abspath(self.pvd)))
             if self.append and not self.series:
                 self.series = [s for s in read_pvd(self.pvd) if s[0] < self.time()]
@@ -118,7 +119,6 @@ class DumpVTK(DumpRods):
             self.series.append((self.time(), rel))
             write_atomic(self.pvd, self.pvd_text())
         except OSError as exc:
-            remove_quietly(tmp)
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
 
@@ -170,6 +170,7 @@ class DumpVTKHDF(DumpRods):
             raise DemError(err, collective=False)
         try:
             if not self.created:
+                real_target(self.filename)        # refuse a device or a folder
                 with h5py.File(self.filename, "w") as fh:
                     self._layout(fh, cells)
                 self.created = True
