@@ -317,8 +317,10 @@ class AtomVecLine:
         length = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])   # as LAMMPS
         if np.any(~(length > 0)):
             raise DemError("Line segment of zero length in Lines section")
-        theta = np.arccos(np.clip(d[:, 0] / length, -1.0, 1.0))
-        theta = np.where(d[:, 1] >= 0.0, theta, -theta)
+        # atan2, not LAMMPS's acos(dx/l): exact to an ulp near 0 and pi, where
+        # acos loses ~1e-10 (write_data -> read_data keeps every rod)
+        theta = np.arctan2(d[:, 1], d[:, 0])
+        theta = np.where(theta == -np.pi, np.pi, theta)     # (-pi, pi]
         centre = 0.5 * (ends[:, 0:2] + ends[:, 2:4])
         delta = np.hypot(*(centre - atom.x[i]).T)
         if np.any(delta / length > 0.001):

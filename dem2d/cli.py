@@ -17,7 +17,9 @@ ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
 USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
              [-screen FILE|none] [-echo none|screen|log|both] [-h]
-With no script, dem2d runs its default scene: 3000 frictional rods poured into a box."""
+-var takes values up to the next option; without a script name the script is
+read from standard input, as lmp does.  With no arguments at all on a terminal,
+dem2d runs its default scene: 3000 frictional rods poured into a box."""
 
 
 def parse_args(argv):
@@ -60,6 +62,13 @@ def parse_args(argv):
     return opts
 
 
+def _isatty(stream):
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
 def default_scene():
     """The packaged pour: 3000 frictional rods poured into a box (inputs/in.pour)."""
     try:
@@ -100,8 +109,11 @@ def _main(argv):
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
-        if script is None:
+        if script is None and not argv and _isatty(sys.stdin):
             script, extra_vars = default_scene()
+        elif script is None:          # as lmp: the script comes on standard input
+            from .input import STDIN
+            script = STDIN
         screen, err = sys.stdout, None
         if opts["screen"] == "none":
             screen = None
@@ -117,7 +129,7 @@ def _main(argv):
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
         sim.message(f"dem2d ({__version__})")
-        if not os.path.exists(script):
+        if script != "<stdin>" and not os.path.exists(script):
             raise DemError(f"Cannot open input script {script}: No such file or directory")
         sim.input.file(script)
         sim.close()

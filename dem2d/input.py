@@ -10,6 +10,7 @@ the script itself and runs the same commands, so nothing here communicates.
 """
 
 import os
+import sys
 
 from . import registry
 from .errors import DemError
@@ -69,12 +70,30 @@ def split_words(line):
             words.append(line[start:i])
 
 
-def _read_lines(path):
+STDIN = "<stdin>"     # the script name when it is read from standard input
+
+
+def _read_lines(path, world=None):
+    """Lines of a script (``STDIN``: read by rank 0 of ``world`` and sent to
+    all).  A leading UTF-8 byte-order mark is dropped (LAMMPS runs such
+    scripts); bytes that are not UTF-8 text are one error naming the line."""
+    if path == STDIN:
+        data = sys.stdin.buffer.read() if world is None or world.Get_rank() == 0 else None
+        data = data if world is None else world.bcast(data)
+    else:
+        try:
+            with open(path, "rb") as f:
+                data = f.read()
+        except OSError as exc:
+            raise DemError(f"Cannot open input script {path}: {exc.strerror}") from None
     try:
-        with open(path) as f:
-            return f.read().splitlines()
-    except OSError as exc:
-        raise DemError(f"Cannot open input script {path}: {exc.strerror}") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        err = DemError(f"Input script {path} is not a text file (invalid UTF-8 byte "
+                       f"0x{data[exc.start]:02x})")
+        err.where = (path, data[:exc.start].count(b"\n") + 1)
+        raise err from None
+    return text.removeprefix("\ufeff").splitlines()
 
 
 def _yes_no(command, key, value):
@@ -86,9 +105,9 @@ def _yes_no(command, key, value):
 class _ScriptFile:
     """One open script: its name as typed, its lines, and the next line to read."""
 
-    def __init__(self, name):
+    def __init__(self, name, world=None):
         self.name = name
-        self.lines = _read_lines(name)
+        self.lines = _read_lines(name, world)
         self.pos = 0
 
     def next_command(self):
@@ -129,8 +148,8 @@ class Input:
 
     # ---- public API ---------------------------------------------------------
     def file(self, path):
-        """Run a whole script."""
-        self._run(_ScriptFile(path))
+        """Run a whole script (``STDIN``: standard input, read by rank 0)."""
+        self._run(_ScriptFile(path, self.sim.world))
 
     def one(self, text):
         """Run one command line; errors point at the script command running it, if any."""

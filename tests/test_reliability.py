@@ -96,18 +96,21 @@ class Result:
         self.returncode, self.stdout, self.stderr = returncode, stdout, stderr
 
 
-def run_in_process(folder, argv=("in.bad", "-log", "none"), stdin=None, monkeypatch=None):
-    """cli.main in this process, in ``folder``, with stdout/stderr captured."""
+def run_in_process(folder, argv=("in.bad", "-log", "none"), stdin=b""):
+    """cli.main in this process, in ``folder``, with stdout/stderr captured
+    and ``stdin`` (bytes) as standard input."""
     from dem2d import cli
-    home = os.getcwd()
+    home, saved = os.getcwd(), sys.stdin
     out, err = io.StringIO(), io.StringIO()
     os.environ.pop("DEM2D_DEBUG", None)
     os.chdir(folder)
+    sys.stdin = io.TextIOWrapper(io.BytesIO(stdin))
     try:
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             rc = cli.main(list(argv))
     finally:
         os.chdir(home)
+        sys.stdin = saved
     return Result(rc, out.getvalue(), err.getvalue())
 
 
@@ -246,14 +249,19 @@ CHATTY = (READ + "variable i loop 4000\nlabel again\n"
           "next i\njump SELF again\n")
 
 
-def run_subprocess(folder, args, nprocs=1, stdin=subprocess.DEVNULL, timeout=120):
+def run_subprocess(folder, args, nprocs=1, stdin=subprocess.DEVNULL, timeout=120,
+                   input_bytes=None):
     cmd = [sys.executable, "-m", "dem2d", *args]
     if nprocs > 1:
         cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
     env = dict(os.environ, PYTHONPATH=ROOT)
     env.pop("DEM2D_DEBUG", None)
-    return subprocess.run(cmd, cwd=folder, capture_output=True, text=True, env=env,
-                          timeout=timeout, stdin=stdin)
+    if input_bytes is not None:
+        stdin = None
+    proc = subprocess.run(cmd, cwd=folder, capture_output=True, env=env, timeout=timeout,
+                          stdin=stdin, input=input_bytes)
+    return Result(proc.returncode, proc.stdout.decode(errors="replace"),
+                  proc.stderr.decode(errors="replace"))
 
 
 @pytest.mark.parametrize("nprocs", [1, 2])
@@ -393,3 +401,67 @@ def test_signal_during_restart_write(tmp_path, sig, nprocs):
     check_one_error(Result(proc.returncode, out, err), what, "in.bad:10")
     assert (tmp_path / "r.h5").read_text() == "previous"
     assert not list(tmp_path.glob(".*tmp*"))
+
+
+def test_write_data_read_data_round_trip_keeps_every_rod(tmp_path):
+    """300 rods with theta spread over (-pi, pi], many within 1e-6 of 0 and of
+    +-pi (where an arccos loses ~1e-10): write_data then read_data gives back
+    every theta and end point to <= 1e-14."""
+    from scenes import data_sections, write_scene
+    rng = np.random.default_rng(21)
+    n = 300
+    theta = np.concatenate([rng.uniform(-np.pi, np.pi, 100), rng.uniform(-1e-6, 1e-6, 100),
+                            np.pi - rng.uniform(0, 1e-6, 100)])
+    x = np.column_stack([np.arange(n) % 20 * 10 + 5.0, np.arange(n) // 20 * 10 + 5.0])
+    write_scene(str(tmp_path / "data.rods"),
+                dict(box=(0, 200, 0, 150), x=x, theta=theta, length=np.full(n, 4.0)))
+    dump = ("dump d all custom 1 {} id theta end1x end1y end2x end2y\n"
+            "dump_modify d sort id format float %.17g\nrun 0\n")
+    (tmp_path / "in.bad").write_text(PAIR.replace("2.5\n", "2.5\n", 1) + RUN
+                                     + dump.format("a.dump") + "write_data a.data\n")
+    assert run_in_process(tmp_path).returncode == 0
+    (tmp_path / "in.bad").write_text(PAIR.replace("data.rods", "a.data") + RUN
+                                     + dump.format("b.dump") + "write_data b.data\n")
+    assert run_in_process(tmp_path).returncode == 0
+    a, b = (np.loadtxt(tmp_path / f, skiprows=9) for f in ("a.dump", "b.dump"))
+    dtheta = np.abs(np.angle(np.exp(1j * (a[:, 1] - b[:, 1]))))
+    print("round trip: theta", dtheta.max(), "ends", np.abs(a[:, 2:] - b[:, 2:]).max())
+    assert dtheta.max() <= 1e-14, dtheta.max()
+    assert np.abs(a[:, 2:] - b[:, 2:]).max() <= 1e-14, np.abs(a[:, 2:] - b[:, 2:]).max()
+    lines_a, lines_b = (data_sections(str(tmp_path / f))["Lines"] for f in ("a.data", "b.data"))
+    assert np.abs(lines_a - lines_b).max() <= 1e-14
+
+
+
+# ---- scripts: as LAMMPS reads them ---------------------------------------------
+def test_byte_order_mark_script_runs(tmp_path):
+    (tmp_path / "in.bad").write_bytes(b"\xef\xbb\xbfunits lj\nprint 'ran after BOM'\n")
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0 and "ran after BOM" in proc.stdout, proc.stderr
+
+
+def test_binary_script_is_one_error(tmp_path):
+    (tmp_path / "in.bad").write_bytes(b"units lj\nprint ok\n\x89PNG\r\n\x1a\n\x00\xff\xfe")
+    check_one_error(run_in_process(tmp_path), "Input script in.bad is not a text file "
+                    "(invalid UTF-8 byte 0x89)", "in.bad:3")
+
+
+def test_var_takes_values_until_the_next_option_then_reads_stdin(tmp_path):
+    """``lmp -var a 1 in.x`` gives a the values 1 and in.x and reads the script
+    from standard input (checked with lmp); so does dem2d."""
+    (tmp_path / "in.x").write_text("print 'from the file'\n")
+    stdin = b'print "from stdin a=${a}"\nnext a\nprint "then a=${a}"\n'
+    proc = run_in_process(tmp_path, argv=["-var", "a", "1", "in.x", "-log", "none"],
+                          stdin=stdin)
+    assert proc.returncode == 0, proc.stderr
+    assert "from stdin a=1\nthen a=in.x" in proc.stdout and "from the file" not in proc.stdout
+
+
+def test_script_on_stdin_two_ranks(tmp_path):
+    if mpirun_path() is None:
+        pytest.skip("no mpirun")
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    script = (PAIR + RUN + "run 2\nprint 'atoms=$(count(all))'\n").encode()
+    proc = run_subprocess(tmp_path, ["-log", "none"], nprocs=2, stdin=None,
+                          input_bytes=script)
+    assert proc.returncode == 0 and "atoms=2" in proc.stdout, proc.stdout + proc.stderr
