@@ -25,6 +25,7 @@ IDs continue after the largest existing one; each rod is its own molecule
 """
 
 import math
+import os
 
 import numpy as np
 from mpi4py import MPI
@@ -102,6 +103,7 @@ def create_lines(sim, args):
     if not 1 <= opts["type"] <= atom.ntypes:
         raise DemError(f"Invalid atom type {opts['type']} in create_lines command "
                        f"(atom types = {atom.ntypes})")
+    _require_memory(sim, opts["n"], atom.natoms)
     lo, hi = dom.boxlo.copy(), dom.boxhi.copy()
     if opts["region"] is not None:
         region = dom.regions.get(opts["region"])
@@ -122,6 +124,25 @@ def create_lines(sim, args):
     _add(sim, opts, x, theta, length)
     sim.message(f"Created {len(x)} lines ({opts['arrange']}) in "
                 f"{MPI.Wtime() - t0:.3g} s; {atom.natoms} atoms in total")
+
+
+BYTES_PER_ROD = 500   # placement arrays on every rank + per-rod state, generously
+
+
+def _require_memory(sim, n, nold):
+    """Refuse a request the machine cannot hold (instead of a MemoryError or
+    the kernel's out-of-memory killer midway)."""
+    need = (n + nold) * BYTES_PER_ROD
+    try:
+        with open("/proc/meminfo") as fh:
+            info = dict(line.split(":", 1) for line in fh)
+        avail = int(info["MemAvailable"].split()[0]) * 1024
+    except (OSError, KeyError, ValueError):
+        avail = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    avail = sim.world.allreduce(avail, op=MPI.MIN)      # the same answer everywhere
+    if need > avail:
+        raise DemError(f"Create_lines of {n} rods needs about {need / 1e9:.3g} GB of "
+                       f"memory, {avail / 1e9:.3g} GB available")
 
 
 def _lengths(rng, opts, m):

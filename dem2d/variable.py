@@ -13,6 +13,7 @@ left-associative (``2^3^2`` is 64).
 
 import math
 import re
+import sys
 
 import numpy as np
 
@@ -26,6 +27,7 @@ _CONSTANTS = {"PI": math.pi, "on": 1.0, "off": 0.0, "true": 1.0,
               "false": 0.0, "yes": 1.0, "no": 0.0}
 
 _NAME = re.compile(r"[A-Za-z0-9_]+\Z")
+DEEPEST = 40000     # Python frames a formula may use (~4 per parenthesis level)
 
 
 # ---- operators and math functions ------------------------------------------
@@ -547,11 +549,22 @@ class Variable:
             self._active.discard(name)
 
     def _eval(self, formula, peratom):
-        tree = self._trees.get(formula)
-        if tree is None:
-            tree = self._trees[formula] = _Parser(formula).parse()
-        with np.errstate(all="ignore"):
-            return tree.ev(self, peratom)
+        # the parser and the tree recurse once per nesting level: allow the
+        # thousands of levels LAMMPS evaluates (Python calls, not C stack),
+        # and name a deeper formula instead of a RecursionError
+        limit = sys.getrecursionlimit()
+        sys.setrecursionlimit(max(limit, DEEPEST))
+        try:
+            tree = self._trees.get(formula)
+            if tree is None:
+                tree = self._trees[formula] = _Parser(formula).parse()
+            with np.errstate(all="ignore"):
+                return tree.ev(self, peratom)
+        except RecursionError:
+            raise DemError(f"Variable formula is nested too deeply (more than "
+                           f"{DEEPEST // 4} levels): {formula[:40]}...") from None
+        finally:
+            sys.setrecursionlimit(limit)
 
     # ---- lookups used by formula nodes --------------------------------------
     def _reference(self, name, peratom):

@@ -46,6 +46,9 @@ CASES = {
                              "Processors command after simulation box is defined", "in.bad:6"),
     "compute_reduce_bogus": (READ + "compute r all reduce max bogus\n", GOOD_DATA,
                              "Unknown compute reduce keyword: bogus", "in.bad:6"),
+    "create_lines_too_many": (READ + "create_lines 1000000000000 type 1 length 5.0 thickness 1.0 density 1.0 seed 3\n",
+                              GOOD_DATA, "Create_lines of 1000000000000 rods needs about "
+                              "5e+05 GB of memory", "in.bad:6"),
     "too_many_groups": (READ + GROUPS + "group g32 id 2\n", GOOD_DATA,
                         "Too many groups (max 32)", "in.bad:37"),
 }
@@ -465,3 +468,16 @@ def test_script_on_stdin_two_ranks(tmp_path):
     proc = run_subprocess(tmp_path, ["-log", "none"], nprocs=2, stdin=None,
                           input_bytes=script)
     assert proc.returncode == 0 and "atoms=2" in proc.stdout, proc.stdout + proc.stderr
+
+
+def test_deeply_nested_formula(tmp_path):
+    """3000 nested parentheses evaluate, as in LAMMPS (lmp prints 1); 20000
+    are one error line, not a RecursionError."""
+    def nested(n):
+        return "variable a equal " + "(" * n + "1" + ")" * n + "\nprint 'a=${a}'\n"
+    (tmp_path / "in.bad").write_text(nested(3000))
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0 and "a=1" in proc.stdout, proc.stderr[-500:]
+    (tmp_path / "in.bad").write_text(nested(20000))
+    check_one_error(run_in_process(tmp_path), "Variable formula is nested too deeply",
+                    "in.bad:2")
