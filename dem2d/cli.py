@@ -173,7 +173,10 @@ def _fail(sim, line, command, collective):
             sys.stdout.flush()
         except OSError:              # stdout on a full disk: stderr still works
             pass
-        print(text, file=sys.stderr, flush=True)
+        # one write for all lines: ranks that fail together never interleave
+        # inside a line (print() writes the newline separately)
+        sys.stderr.write(text + "\n")
+        sys.stderr.flush()
         if sim is not None and sim.logfile is not None:
             try:
                 sim.logfile.write(text + "\n")

@@ -481,3 +481,15 @@ def test_deeply_nested_formula(tmp_path):
     (tmp_path / "in.bad").write_text(nested(20000))
     check_one_error(run_in_process(tmp_path), "Variable formula is nested too deeply",
                     "in.bad:2")
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_errors_of_several_ranks_never_share_a_line(tmp_path):
+    import re
+    check = os.path.join(os.path.dirname(__file__), "interleave_check.py")
+    proc = subprocess.run([mpirun_path(), "-np", "2", sys.executable, check],
+                          capture_output=True, text=True, timeout=120)
+    lines = proc.stderr.splitlines()
+    mixed = [ln for ln in lines if not (re.fullmatch(r"ERROR: rank \d case \d+ x{50}", ln)
+                                         or re.fullmatch(r"Last input line: command \d \d+", ln))]
+    assert len(lines) == 800 and not mixed, mixed[:3]
