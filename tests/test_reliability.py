@@ -493,3 +493,21 @@ def test_errors_of_several_ranks_never_share_a_line(tmp_path):
     mixed = [ln for ln in lines if not (re.fullmatch(r"ERROR: rank \d case \d+ x{50}", ln)
                                          or re.fullmatch(r"Last input line: command \d \d+", ln))]
     assert len(lines) == 800 and not mixed, mixed[:3]
+
+
+def test_neighbor_check_of_an_infinite_angle_returns(tmp_path):
+    """The displacement check of a rod whose angle became infinite (granular
+    styles count rotation) returns infinity instead of spinning in a
+    ``while dth > pi`` loop (run in a child process with a timeout)."""
+    code = ("import numpy as np\n"
+            "from dem2d.kernels.neighbor import max_displacement_sq as m\n"
+            "x = np.zeros((2, 2)); line = np.array([0, 1])\n"
+            "for bad in (np.inf, -np.inf, np.nan, 1e300):\n"
+            "    theta = np.array([0.5, bad])\n"
+            "    d = m(x, x.copy(), line, theta, np.zeros(2), np.ones(2), 2, True)\n"
+            "    print(repr(float(d)))\n")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, env=dict(os.environ, PYTHONPATH=ROOT))
+    values = [float(v) for v in proc.stdout.split()]
+    assert values[:3] == [np.inf] * 3, proc.stdout + proc.stderr
+    assert 0 <= values[3] <= np.pi ** 2                  # a huge finite turn: <= pi
