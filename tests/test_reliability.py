@@ -511,3 +511,22 @@ def test_neighbor_check_of_an_infinite_angle_returns(tmp_path):
     values = [float(v) for v in proc.stdout.split()]
     assert values[:3] == [np.inf] * 3, proc.stdout + proc.stderr
     assert 0 <= values[3] <= np.pi ** 2                  # a huge finite turn: <= pi
+
+
+def test_the_32nd_group_works(tmp_path):
+    """all + 31 groups is LAMMPS's limit; the last one uses the mask's sign bit."""
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    groups = "".join(f"group g{k} id 1\n" for k in range(1, 31)) + "group g31 id 2\n"
+    (tmp_path / "in.bad").write_text(
+        PAIR + groups + "velocity all set 1 0 0 units box\nfix 1 g31 nve/line\n"
+        "dump d all custom 10 d.txt id x\ndump_modify d sort id format float %.17g\n"
+        "run 10\nprint 'count=$(count(g31)) $(count(g30))'\nwrite_restart r.h5\n")
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "count=1 1" in proc.stdout
+    x = np.loadtxt(tmp_path / "d.txt", skiprows=9, max_rows=2)
+    last = np.loadtxt(tmp_path / "d.txt", skiprows=20, max_rows=2)
+    assert last[0, 1] == x[0, 1] == 5.0 and last[1, 1] == pytest.approx(10.05, abs=1e-12)
+    (tmp_path / "in.bad").write_text(HEAD + "read_restart r.h5\nprint 'n=$(count(g31))'\n")
+    proc = run_in_process(tmp_path)
+    assert proc.returncode == 0 and "n=1" in proc.stdout, proc.stderr
