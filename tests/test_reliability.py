@@ -530,3 +530,23 @@ def test_the_32nd_group_works(tmp_path):
     (tmp_path / "in.bad").write_text(HEAD + "read_restart r.h5\nprint 'n=$(count(g31))'\n")
     proc = run_in_process(tmp_path)
     assert proc.returncode == 0 and "n=1" in proc.stdout, proc.stderr
+
+
+def test_atoms_assigned_to_no_rank_are_an_error(tmp_path):
+    """If the subdomains do not cover a centre (arithmetic of an extreme box),
+    read_data stops at that atom's line instead of dropping it (LAMMPS: "Did
+    not assign all atoms correctly")."""
+    from mpi4py import MPI
+    from dem2d import read_data, styles  # noqa: F401
+    from dem2d.errors import DemError
+    from dem2d.simulation import Simulation
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    path = str(tmp_path / "data.rods")
+    for line in ("units lj", "dimension 2", "atom_style line", f"read_data {path}"):
+        sim.input.one(line)
+    data = read_data.build_arrays(path, read_data.parse(path))
+    covers_rod_1_only = [(np.array([0.0, 0.0]), np.array([8.0, 8.0]))]
+    with pytest.raises(DemError, match="Did not assign all atoms correctly") as err:
+        read_data._split_by_rank(sim, path, data, covers_rod_1_only)
+    assert err.value.where == (path, 14)
