@@ -10,6 +10,7 @@ import signal
 import sys
 import time
 import traceback
+import warnings
 
 from .errors import DemError
 
@@ -89,14 +90,19 @@ def _on_sigterm(signum, frame):
 
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
-    try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:            # not the main thread: leave signals alone
-        return _main(argv)
-    try:
-        return _main(argv)
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    with warnings.catch_warnings():
+        if os.environ.get("DEM2D_DEBUG") != "1":
+            # NumPy's overflow/invalid-value notes: dem2d names non-finite state
+            # itself, in one ERROR line
+            warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        except ValueError:            # not the main thread: leave signals alone
+            return _main(argv)
+        try:
+            return _main(argv)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
 
 
 def _main(argv):

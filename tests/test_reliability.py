@@ -81,6 +81,30 @@ CASES.update({
                                         "restart file", "in.bad:10"),
 })
 
+BINARY = b"units lj\nprint ok\n\x89PNG\r\n\x1a\n\x00\xff\xfe"
+CASES.update({
+    "data_box_nan": (READ, box_data("nan 20"), "Box bounds are invalid or overflow", "data.rods:7"),
+    "data_box_inverted": (READ, box_data("20 0"), "Box bounds are invalid or overflow", "data.rods:7"),
+    "data_ybox_overflow": (READ, data_with("0 20 ylo yhi", "-1e308 1e308 ylo yhi"),
+                           "Box bounds are invalid or overflow: ylo yhi", "data.rods:8"),
+    "compute_reduce_second_bogus": (READ + "compute r all reduce sum x vx bogus2\n", GOOD_DATA,
+                                    "Unknown compute reduce keyword: bogus2", "in.bad:6"),
+    "too_many_groups_by_type": (READ + GROUPS + "group g32 type 1\n", GOOD_DATA,
+                                "Too many groups (max 32)", "in.bad:37"),
+    "binary_script": (BINARY, None, "Input script in.bad is not a text file", "in.bad:3"),
+    "include_binary": (HEAD + "include data.rods\n", BINARY,
+                       "Input script data.rods is not a text file", "data.rods:3"),
+    "deep_formula": ("variable a equal " + "(" * 20000 + "1" + ")" * 20000 + "\nprint ${a}\n",
+                     None, "Variable formula is nested too deeply", "in.bad:2"),
+    "log_missing_folder": (HEAD + "log nowhere/x.log\n", None,
+                           "Cannot open logfile nowhere/x.log: No such file or directory",
+                           "in.bad:5"),
+    "write_data_to_folder": (READ + "write_data .\n", GOOD_DATA,
+                             "Cannot write data file .: not a regular file", "in.bad:6"),
+    "write_restart_missing_folder": (READ + "write_restart nowhere/r.h5\n", GOOD_DATA,
+                                     "Cannot write restart file nowhere/r.h5", "in.bad:6"),
+})
+
 # cases raised by every rank together, run on 2 ranks in one mpirun
 MPI_BATCH = sorted(CASES)
 
@@ -90,7 +114,7 @@ def setup_case(folder, name):
     folder.mkdir(parents=True, exist_ok=True)
     (folder / "in.bad").write_bytes(script.encode() if isinstance(script, str) else script)
     if data is not None:
-        (folder / "data.rods").write_text(data)
+        (folder / "data.rods").write_bytes(data.encode() if isinstance(data, str) else data)
     return message, where
 
 
@@ -124,7 +148,11 @@ def test_corpus_is_large_enough():
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_bad_input_one_rank(tmp_path, name):
     message, where = setup_case(tmp_path, name)
-    check_one_error(run_in_process(tmp_path), message, where)
+    proc = run_in_process(tmp_path)
+    check_one_error(proc, message, where)
+    noise = [ln for ln in proc.stderr.splitlines()
+             if not ln.startswith(("ERROR: ", "Last input line: "))]
+    assert not noise, noise                   # e.g. NumPy's overflow warnings
     assert not list(tmp_path.glob("*.tmp*")) and not list(tmp_path.glob(".*.tmp*"))
     if name == "lost_before_restart":      # the checkpoints before the loss are whole
         assert sorted(p.name for p in tmp_path.glob("r.*.h5")) == \
