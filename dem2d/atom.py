@@ -133,11 +133,15 @@ class Atom:
         return None
 
     def require_writable(self, what):
-        """Writers refuse a system that lost rods since ``natoms`` was set
-        (LAMMPS: "Atom count is inconsistent, cannot write restart file") or
-        that holds a NaN or infinite value."""
-        if self.count_owned() != self.natoms:
-            raise DemError(f"Atom count is inconsistent, cannot write {what} file")
+        """Writers refuse a system that lost rods unnoticed while lost rods are
+        errors (LAMMPS: "Atom count is inconsistent, cannot write restart
+        file"; with ``thermo_modify lost warn|ignore`` the file holds the rods
+        there are) or that holds a NaN or infinite value."""
+        now = self.count_owned()
+        if now != self.natoms:
+            if self.sim.output.thermo.lost == "error":
+                raise DemError(f"Atom count is inconsistent, cannot write {what} file")
+            self.natoms = now
         bad = self.first_nonfinite(forces=what == "restart")   # a restart holds f
         if bad is not None:
             raise DemError(f"Non-finite {bad[0]} of atom {bad[1]}, cannot write {what} file")

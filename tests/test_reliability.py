@@ -64,14 +64,6 @@ CASES.update({
                             "Lost atoms: original 2 current 1 at step 30", "in.bad:12"),
     "lost_before_dump": (FIXED + "dump d all custom 15 d.txt id x\nrun 50\n", FLYING,
                          "Lost atoms: original 2 current 1 at step 30", "in.bad:11"),
-    "lost_ignored_write_restart": (FIXED + "thermo_modify lost ignore\nrun 50\n"
-                                   "write_restart r.h5\n", FLYING,
-                                   "Atom count is inconsistent, cannot write restart file",
-                                   "in.bad:12"),
-    "lost_ignored_write_data": (FIXED + "thermo_modify lost ignore\nrun 50\n"
-                                "write_data r.data\n", FLYING,
-                                "Atom count is inconsistent, cannot write data file",
-                                "in.bad:12"),
     # writers refuse NaN or infinite state, naming the rod
     "write_data_infinite_velocity": (PAIR + OVERFLOW + "write_data w.data\n", GOOD_DATA,
                                      "Non-finite velocity of atom 1, cannot write data file",
@@ -578,3 +570,42 @@ def test_atoms_assigned_to_no_rank_are_an_error(tmp_path):
     with pytest.raises(DemError, match="Did not assign all atoms correctly") as err:
         read_data._split_by_rank(sim, path, data, covers_rod_1_only)
     assert err.value.where == (path, 14)
+
+
+
+def test_lost_ignored_writers_hold_the_rods_there_are(tmp_path):
+    """With ``lost ignore`` LAMMPS writes the rods left (its data file then says
+    "1 atoms" but "2 lines"); dem2d's files are consistent and read back."""
+    from scenes import data_sections
+    (tmp_path / "data.rods").write_text(FLYING)
+    (tmp_path / "in.bad").write_text(FIXED + "thermo_modify lost ignore\nrun 50\n"
+                                     "write_data r.data\nwrite_restart r.h5\n")
+    assert run_in_process(tmp_path).returncode == 0
+    text = (tmp_path / "r.data").read_text()
+    assert "\n1 atoms\n" in text and "\n1 lines\n" in text
+    assert data_sections(str(tmp_path / "r.data"))["Atoms"][:, 0].tolist() == [1]
+    for read in ("read_restart r.h5", "read_data r.data"):
+        (tmp_path / "in.bad").write_text(HEAD.replace("p p p", "f f p") + read +
+                                         "\nprint 'n=$(count(all))'\n")
+        proc = run_in_process(tmp_path)
+        assert proc.returncode == 0 and "n=1" in proc.stdout, proc.stderr
+
+
+def test_writers_refuse_rods_lost_unnoticed(tmp_path):
+    """The writers' own check (behind the lost-atom check before output): a
+    rod gone since the count was taken, with lost atoms an error."""
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.errors import DemError
+    from dem2d.simulation import Simulation
+    (tmp_path / "data.rods").write_text(GOOD_DATA)
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    for line in ("units lj", "dimension 2", "atom_style line",
+                 f"read_data {tmp_path / 'data.rods'}"):
+        sim.input.one(line)
+    sim.atom.nlocal -= 1
+    for command, what in (("write_restart", "restart"), ("write_data", "data")):
+        with pytest.raises(DemError, match=f"Atom count is inconsistent, cannot write "
+                                           f"{what} file"):
+            sim.input.one(f"{command} {tmp_path / 'out'}")
+    assert not os.path.exists(tmp_path / "out")
