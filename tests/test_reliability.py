@@ -91,6 +91,11 @@ CASES.update({
     "log_missing_folder": (HEAD + "log nowhere/x.log\n", None,
                            "Cannot open logfile nowhere/x.log: No such file or directory",
                            "in.bad:5"),
+    "write_data_dev_full": (READ + "write_data /dev/full\n", GOOD_DATA,
+                            "Cannot write data file /dev/full: not a regular file", "in.bad:6"),
+    "write_restart_dev_full": (READ + "write_restart /dev/full\n", GOOD_DATA,
+                               "Cannot write restart file /dev/full: not a regular file",
+                               "in.bad:6"),
     "write_data_to_folder": (READ + "write_data .\n", GOOD_DATA,
                              "Cannot write data file .: not a regular file", "in.bad:6"),
     "write_restart_missing_folder": (READ + "write_restart nowhere/r.h5\n", GOOD_DATA,
@@ -163,11 +168,9 @@ def test_lost_warn_warns_once(tmp_path):
     assert "0 atoms" in (tmp_path / "after.data").read_text()
 
 
-@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
-def test_bad_input_two_ranks_one_batch(tmp_path):
-    folders = [tmp_path / name for name in MPI_BATCH]
-    for name, folder in zip(MPI_BATCH, folders):
-        setup_case(folder, name)
+def run_batch_two_ranks(folders):
+    """Run ``in.bad`` in every folder on 2 ranks, all in one mpirun; the
+    Result of each (both ranks' output together)."""
     env = dict(os.environ, PYTHONPATH=ROOT)
     env.pop("DEM2D_DEBUG", None)
     batch = os.path.join(os.path.dirname(__file__), "reliab_batch.py")
@@ -175,12 +178,22 @@ def test_bad_input_two_ranks_one_batch(tmp_path):
                            *map(str, folders)], capture_output=True, text=True,
                           env=env, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
-    for name, folder in zip(MPI_BATCH, folders):
-        message, where = CASES[name][2:]
+    results = []
+    for folder in folders:
         rc = max(int((folder / f"rc.{r}").read_text()) for r in range(2))
-        text = "".join((folder / f"{k}.{r}").read_text() for k in ("out", "err")
-                       for r in range(2))
-        check_one_error(Result(rc, text, ""), message, where)
+        out = "".join((folder / f"out.{r}").read_text() for r in range(2))
+        err = "".join((folder / f"err.{r}").read_text() for r in range(2))
+        results.append(Result(rc, out, err))
+    return results
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_bad_input_two_ranks_one_batch(tmp_path):
+    folders = [tmp_path / name for name in MPI_BATCH]
+    for name, folder in zip(MPI_BATCH, folders):
+        setup_case(folder, name)
+    for name, result in zip(MPI_BATCH, run_batch_two_ranks(folders)):
+        check_one_error(result, *CASES[name][2:])
 
 
 # ---- restart files: every field validated as strictly as a data file ----------
@@ -231,17 +244,30 @@ def good_restart(tmp_path_factory):
     return folder / "good.h5"
 
 
-@pytest.mark.parametrize("name", sorted(RESTART_CASES))
-def test_bad_restart_file(tmp_path, good_restart, name):
+def setup_restart_case(folder, good_restart, name):
     import h5py
-    edit, message = RESTART_CASES[name]
-    target = tmp_path / "bad.h5"
+    folder.mkdir(parents=True, exist_ok=True)
+    target = folder / "bad.h5"
     target.write_bytes(good_restart.read_bytes())
     with h5py.File(target, "r+") as fh:
-        edit(fh)
-    (tmp_path / "in.bad").write_text(HEAD + "read_restart bad.h5\n" + RUN + "run 1\n")
-    check_one_error(run_in_process(tmp_path), f"Invalid restart file bad.h5: {message}",
-                    "in.bad:5")
+        RESTART_CASES[name][0](fh)
+    (folder / "in.bad").write_text(HEAD + "read_restart bad.h5\n" + RUN + "run 1\n")
+    return f"Invalid restart file bad.h5: {RESTART_CASES[name][1]}", "in.bad:5"
+
+
+@pytest.mark.parametrize("name", sorted(RESTART_CASES))
+def test_bad_restart_file(tmp_path, good_restart, name):
+    message, where = setup_restart_case(tmp_path, good_restart, name)
+    check_one_error(run_in_process(tmp_path), message, where)
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+def test_bad_restart_files_two_ranks_one_batch(tmp_path, good_restart):
+    names = sorted(RESTART_CASES)
+    folders = [tmp_path / name for name in names]
+    expected = [setup_restart_case(f, good_restart, n) for f, n in zip(folders, names)]
+    for (message, where), result in zip(expected, run_batch_two_ranks(folders)):
+        check_one_error(result, message, where)
 
 
 # ---- file faults: full disk (a 64 KiB tmpfs), read-only folder, /dev/full ------
