@@ -112,13 +112,13 @@ def _main(argv):
         world = MPI.COMM_WORLD
         opts = parse_args(argv)
         from . import styles  # noqa: F401  (registers every style)
+        from .input import STDIN
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
         if script is None and not argv and _isatty(sys.stdin):
             script, extra_vars = default_scene()
         elif script is None:          # as lmp: the script comes on standard input
-            from .input import STDIN
             script = STDIN
         screen, err = sys.stdout, None
         if opts["screen"] == "none":
@@ -135,7 +135,7 @@ def _main(argv):
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
         sim.message(f"dem2d ({__version__})")
-        if script != "<stdin>" and not os.path.exists(script):
+        if script != STDIN and not os.path.exists(script):
             raise DemError(f"Cannot open input script {script}: No such file or directory")
         sim.input.file(script)
         sim.close()

@@ -6,7 +6,8 @@ quote.  Processing follows LAMMPS: strip the ``#`` comment, substitute ``$x``,
 is one argument, quotes removed), then run the command.  Flow-control commands
 (include, label, jump, next, quit, ...) live here because they move through the
 script; every other command comes from the style registry.  Each MPI rank reads
-the script itself and runs the same commands, so nothing here communicates.
+the script itself and runs the same commands, so nothing here communicates
+(except a script on standard input: rank 0 reads it and sends it to all).
 """
 
 import os

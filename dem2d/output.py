@@ -213,7 +213,7 @@ class Thermo:
 
     def check_lost(self):
         """LAMMPS's Thermo::lost_check (collective): error, or warn once and
-        take the new count, or ignore (the count stays: writers then refuse)."""
+        take the new count, or ignore (writers take the count they find)."""
         sim = self.sim
         before = sim.atom.natoms
         now = sim.atom.count_owned()
