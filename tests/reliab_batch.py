@@ -13,9 +13,9 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from mpi4py import MPI  # noqa: E402
+from mpi4py import MPI
 
-from dem2d import cli  # noqa: E402
+from dem2d import cli
 
 
 def main(dirs):

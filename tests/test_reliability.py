@@ -14,11 +14,10 @@ import time
 
 import numpy as np
 import pytest
-
 from lammps_ref import mpirun_path
 from scenes import ROOT
-from test_runtime_faults import two_rods
 from test_errors import GOOD_DATA, HEAD, PAIR, READ, check_one_error, data_with
+from test_runtime_faults import two_rods
 
 RUN = "fix 1 all nve/line\n"   # PAIR is 7 lines: this is line 8
 GROUPS = "".join(f"group g{k} id 1\n" for k in range(1, 32))   # lines 6..36
@@ -583,6 +582,7 @@ def test_atoms_assigned_to_no_rank_are_an_error(tmp_path):
     read_data stops at that atom's line instead of dropping it (LAMMPS: "Did
     not assign all atoms correctly")."""
     from mpi4py import MPI
+
     from dem2d import read_data, styles  # noqa: F401
     from dem2d.errors import DemError
     from dem2d.simulation import Simulation
@@ -621,6 +621,7 @@ def test_writers_refuse_rods_lost_unnoticed(tmp_path):
     """The writers' own check (behind the lost-atom check before output): a
     rod gone since the count was taken, with lost atoms an error."""
     from mpi4py import MPI
+
     from dem2d import styles  # noqa: F401
     from dem2d.errors import DemError
     from dem2d.simulation import Simulation
