@@ -193,7 +193,10 @@ def _fail(sim, line, command, collective):
         report()
         printed = True
     if sim is not None:
-        sim.output.close()
+        try:
+            sim.output.close()
+        except Exception:            # e.g. a dump on the full disk: already reported
+            pass
     if world.Get_size() > 1:
         request = world.Ibarrier()
         deadline = time.monotonic() + ABORT_WAIT
