@@ -6,9 +6,11 @@ traceback appears only with ``DEM2D_DEBUG=1``.
 """
 
 import os
+import signal
 import sys
 import time
 import traceback
+import warnings
 
 from .errors import DemError
 
@@ -16,7 +18,9 @@ ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
 USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
              [-screen FILE|none] [-echo none|screen|log|both] [-h]
-With no script, dem2d runs its default scene: 3000 frictional rods poured into a box."""
+-var takes values up to the next option; without a script name the script is
+read from standard input, as lmp does.  With no arguments at all on a terminal,
+dem2d runs its default scene: 3000 frictional rods poured into a box."""
 
 
 def parse_args(argv):
@@ -59,6 +63,13 @@ def parse_args(argv):
     return opts
 
 
+def _isatty(stream):
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
 def default_scene():
     """The packaged pour: 3000 frictional rods poured into a box (inputs/in.pour)."""
     try:
@@ -69,29 +80,62 @@ def default_scene():
         return os.path.join(here, "..", "inputs", "in.pour"), []
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as SIGINT: temporaries removed, one ERROR line."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
+    with warnings.catch_warnings():
+        if os.environ.get("DEM2D_DEBUG") != "1":
+            # NumPy's overflow/invalid-value notes: dem2d names non-finite state
+            # itself, in one ERROR line
+            warnings.simplefilter("ignore", RuntimeWarning)
+        try:
+            previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        except ValueError:            # not the main thread: leave signals alone
+            return _main(argv)
+        try:
+            return _main(argv)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv):
     sim = None
     try:
         from mpi4py import MPI
         world = MPI.COMM_WORLD
         opts = parse_args(argv)
         from . import styles  # noqa: F401  (registers every style)
+        from .input import STDIN
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
-        if script is None:
+        if script is None and not argv and _isatty(sys.stdin):
             script, extra_vars = default_scene()
-        screen = sys.stdout
+        elif script is None:          # as lmp: the script comes on standard input
+            script = STDIN
+        screen, err = sys.stdout, None
         if opts["screen"] == "none":
             screen = None
         elif opts["screen"] != "stdout" and world.Get_rank() == 0:
-            screen = open(opts["screen"], "w", buffering=1)
+            try:
+                screen = open(opts["screen"], "w", buffering=1)
+            except OSError as exc:
+                err = f"Cannot open screen file {opts['screen']}: {exc.strerror}"
+        err = world.bcast(err)
+        if err:
+            raise DemError(err)
         sim = Simulation(world=world, screen=screen, logname=opts["log"],
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
         sim.message(f"dem2d ({__version__})")
-        if not os.path.exists(script):
+        if script != STDIN and not os.path.exists(script):
             raise DemError(f"Cannot open input script {script}: No such file or directory")
         sim.input.file(script)
         sim.close()
@@ -100,12 +144,17 @@ def main(argv=None):
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
         return _fail(sim, err.line(), getattr(err, "command", None), err.collective)
-    except KeyboardInterrupt:
-        return _fail(sim, "ERROR: interrupted", None, False)
+    except KeyboardInterrupt as exc:
+        from .files import remove_pending
+        remove_pending()
+        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        where = getattr(exc, "where", None)
+        loc = f" ({where[0]}:{where[1]})" if where else ""
+        return _fail(sim, f"ERROR: {what}{loc}", None, None)
     except Exception as exc:  # an internal error is still reported as one line
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
-        where = sim.input.where() if sim is not None else None
+        where = getattr(exc, "where", None)
         loc = f" ({where[0]}:{where[1]})" if where else ""
         return _fail(sim, f"ERROR: internal error: {type(exc).__name__}: {exc}{loc}",
                      None, None)
@@ -126,16 +175,28 @@ def _fail(sim, line, command, collective):
     printed = False
 
     def report():
-        sys.stdout.flush()
-        print(text, file=sys.stderr, flush=True)
+        try:
+            sys.stdout.flush()
+        except OSError:              # stdout on a full disk: stderr still works
+            pass
+        # one write for all lines: ranks that fail together never interleave
+        # inside a line (print() writes the newline separately)
+        sys.stderr.write(text + "\n")
+        sys.stderr.flush()
         if sim is not None and sim.logfile is not None:
-            sim.logfile.write(text + "\n")
+            try:
+                sim.logfile.write(text + "\n")
+            except OSError:          # the log's disk is full: stderr has it
+                pass
 
     if world.Get_rank() == 0 or collective is False:
         report()
         printed = True
     if sim is not None:
-        sim.output.close()
+        try:
+            sim.output.close()
+        except Exception:            # e.g. a dump on the full disk: already reported
+            pass
     if world.Get_size() > 1:
         request = world.Ibarrier()
         deadline = time.monotonic() + ABORT_WAIT
@@ -145,8 +206,8 @@ def _fail(sim, line, command, collective):
                     report()
                 world.Abort(1)
             time.sleep(0.01)
-    if sim is not None and sim.logfile is not None:
-        sim.logfile.close()
+    if sim is not None:
+        sim.close_stream("logfile")
     return 1
 
 

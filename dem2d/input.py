@@ -6,10 +6,12 @@ quote.  Processing follows LAMMPS: strip the ``#`` comment, substitute ``$x``,
 is one argument, quotes removed), then run the command.  Flow-control commands
 (include, label, jump, next, quit, ...) live here because they move through the
 script; every other command comes from the style registry.  Each MPI rank reads
-the script itself and runs the same commands, so nothing here communicates.
+the script itself and runs the same commands, so nothing here communicates
+(except a script on standard input: rank 0 reads it and sends it to all).
 """
 
 import os
+import sys
 
 from . import registry
 from .errors import DemError
@@ -69,12 +71,30 @@ def split_words(line):
             words.append(line[start:i])
 
 
-def _read_lines(path):
+STDIN = "<stdin>"     # the script name when it is read from standard input
+
+
+def _read_lines(path, world=None):
+    """Lines of a script (``STDIN``: read by rank 0 of ``world`` and sent to
+    all).  A leading UTF-8 byte-order mark is dropped (LAMMPS runs such
+    scripts); bytes that are not UTF-8 text are one error naming the line."""
+    if path == STDIN:
+        data = sys.stdin.buffer.read() if world is None or world.Get_rank() == 0 else None
+        data = data if world is None else world.bcast(data)
+    else:
+        try:
+            with open(path, "rb") as f:
+                data = f.read()
+        except OSError as exc:
+            raise DemError(f"Cannot open input script {path}: {exc.strerror}") from None
     try:
-        with open(path) as f:
-            return f.read().splitlines()
-    except OSError as exc:
-        raise DemError(f"Cannot open input script {path}: {exc.strerror}") from None
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        err = DemError(f"Input script {path} is not a text file (invalid UTF-8 byte "
+                       f"0x{data[exc.start]:02x})")
+        err.where = (path, data[:exc.start].count(b"\n") + 1)
+        raise err from None
+    return text.removeprefix("\ufeff").splitlines()
 
 
 def _yes_no(command, key, value):
@@ -86,9 +106,9 @@ def _yes_no(command, key, value):
 class _ScriptFile:
     """One open script: its name as typed, its lines, and the next line to read."""
 
-    def __init__(self, name, lines=None):
+    def __init__(self, name, world=None, lines=None):
         self.name = name
-        self.lines = _read_lines(name) if lines is None else lines
+        self.lines = _read_lines(name, world) if lines is None else lines
         self.pos = 0
 
     def next_command(self):
@@ -129,13 +149,13 @@ class Input:
 
     # ---- public API ---------------------------------------------------------
     def file(self, path):
-        """Run a whole script."""
-        self._run(_ScriptFile(path))
+        """Run a whole script (``STDIN``: standard input, read by rank 0)."""
+        self._run(_ScriptFile(path, self.sim.world))
 
     def string(self, text, name="<string>"):
         """Run several commands given as one text, read as a script file is
         (``&`` continuation, triple quotes, label/jump SELF)."""
-        self._run(_ScriptFile(name, text.splitlines()))
+        self._run(_ScriptFile(name, lines=text.splitlines()))
 
     def one(self, text):
         """Run one command line; errors point at the script command running it, if any."""
@@ -204,6 +224,13 @@ class Input:
                 err.where = where
             if getattr(err, "command", None) is None:
                 err.command = text
+            raise
+        except BaseException as exc:   # an interrupt or internal error: keep the line
+            if getattr(exc, "where", None) is None:
+                try:
+                    exc.where = where
+                except AttributeError:
+                    pass
             raise
         finally:
             self._current = previous

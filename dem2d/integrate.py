@@ -103,7 +103,7 @@ class Verlet:
         if bad != BIG_TAG:
             if hasattr(sim.force.pair, "explain_nonfinite"):
                 sim.force.pair.explain_nonfinite()
-            raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
+            raise_nonfinite(sim, step)
 
     def run(self, nsteps):
         sim = self.sim
@@ -144,3 +144,13 @@ class Verlet:
         from .timing import run_summary
         sim = self.sim
         run_summary(sim, self.ncalls0, self.ndanger0)
+
+
+def raise_nonfinite(sim, step):
+    """Name the first cause of a non-finite state (collective): a velocity
+    (e.g. ``velocity set`` overflowing), then a position or angle (e.g. an
+    infinite timestep), then a force or torque."""
+    bad = sim.atom.first_nonfinite()
+    if bad is None:
+        raise DemError(f"Non-finite state at step {step}")
+    raise DemError(f"Non-finite {bad[0]} on atom {bad[1]} at step {step}")

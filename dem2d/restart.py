@@ -62,9 +62,10 @@ import time
 import numpy as np
 from mpi4py import MPI
 
-from .atom_vec_line import FIELDS_RESTART, layout
+from .atom_vec_line import FIELDS_RESTART, WIDTH, layout
 from .errors import DemError
-from .files import remove_quietly, temporary_name
+from . import files
+from .files import real_target, remove_quietly, space_error, temporary_name
 
 FORMAT = "dem2d restart"
 VERSION = 1
@@ -268,6 +269,7 @@ def write_restart(sim, path):
     """Write the whole state to ``path`` (collective; rank 0 does the I/O)."""
     import h5py
     atom, world, nb = sim.atom, sim.world, sim.neighbor
+    atom.require_writable("restart")
     me = sim.me
     n = atom.nlocal
     counts = world.allgather(n)
@@ -299,13 +301,17 @@ def write_restart(sim, path):
         extra_attrs.append((prefix, getattr(fix, "style", ""), kind))
     chunk = _chunk_rows()
     pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
-    folder = os.path.dirname(os.path.abspath(path))
-    tmp = temporary_name(path)
-    fh, err = None, None
+    fh, err, tmp, real = None, None, None, None
     if me == 0:
-        err = _space_check(path, folder, tables)
+        try:
+            real = real_target(path)          # a link stays a link
+            tmp = temporary_name(real)
+            err = _space_check(path, tables)
+        except OSError as exc:
+            err = f"Cannot write restart file {path}: {exc.strerror}"
     if me == 0 and err is None:
         try:
+            files.track(tmp)
             fh = h5py.File(tmp, "w")
             _header(sim, fh, counts, neighbor_state, rotation)
             for table in tables:
@@ -319,7 +325,8 @@ def write_restart(sim, path):
             err = f"Cannot write restart file {path}: {_one_line(exc)}"
             if fh is not None:
                 fh.close()
-                remove_quietly(tmp)
+            remove_quietly(tmp)
+            files.done(tmp)
             fh = None
     err = world.bcast(err)
     if err:
@@ -331,7 +338,8 @@ def write_restart(sim, path):
             fh.attrs["complete"] = 1
             fh.close()
             fh = None
-            os.replace(tmp, path)
+            os.replace(tmp, real)
+            files.done(tmp)
     except OSError as exc:
         if fh is not None:
             try:
@@ -339,6 +347,7 @@ def write_restart(sim, path):
             except (OSError, RuntimeError):
                 pass
         remove_quietly(tmp)
+        files.done(tmp)
         raise DemError(f"Cannot write restart file {path}: {_one_line(exc)}",
                        collective=False)
     world.Barrier()
@@ -380,23 +389,14 @@ def _stream(sim, fh, table, chunk, pause):
                 time.sleep(pause)
 
 
-def _space_check(path, folder, tables):
-    """An error message when the folder cannot hold the file (checked before
-    writing: HDF5 handles a full disk badly, up to crashing the process)."""
+def _space_check(path, tables):
+    """An error message when the folder cannot hold the file."""
     need = 1 << 20
     for table in tables:
         rows = int(sum(table.counts))
         for _, dt, trail in table.specs:
             need += rows * np.dtype(dt).itemsize * int(np.prod(trail, dtype=np.int64))
-    try:
-        st = os.statvfs(folder)
-    except OSError as exc:
-        return f"Cannot write restart file {path}: {exc.strerror}"
-    free = st.f_bavail * st.f_frsize
-    if free < need:
-        return (f"Cannot write restart file {path}: not enough disk space "
-                f"({need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free)")
-    return None
+    return space_error(path, "restart", need)
 
 
 def _one_line(exc):
@@ -487,15 +487,10 @@ def _read_header(path):
             if "xsplit" in a:
                 head["splits"] = [np.array(a["xsplit"], float),
                                   np.array(a["ysplit"], float)]
-            head["rank_counts"] = fh["atoms/rank_counts"][()].astype(np.int64)
             for key in ("boundary", "groups", "pair_style", "pair_coeffs"):
                 head[key] = json.loads(a[key])
             natoms = int(a["natoms"])
-            for name in fh["atoms"]:
-                if name != "rank_counts" and len(fh["atoms"][name]) != natoms:
-                    raise DemError(f"Invalid restart file {path}: damaged (dataset "
-                                   f"atoms/{name} has {len(fh['atoms'][name])} rows, "
-                                   f"expected {natoms})")
+            head["rank_counts"] = _check_atoms(path, fh, head)
             g = fh["neighbor"]
             head["neighbor"] = {k: (v.item() if isinstance(v, np.generic) else v)
                                 for k, v in g.attrs.items()}
@@ -526,6 +521,65 @@ def _read_header(path):
     except Exception as exc:  # h5py raises many kinds for a damaged file
         raise DemError(f"Invalid restart file {path}: damaged or truncated "
                        f"({_one_line(exc)})")
+
+
+def _check_atoms(path, fh, head):
+    """Validate the per-rod datasets as strictly as a data file: every field
+    present with its shape and kind, rows per rank summing to ``natoms``,
+    unique positive IDs, types in 1..ntypes, lineflag 0 or 1, finite numbers,
+    positive masses.  Returns the rows per rank."""
+    def bad(why):
+        return DemError(f"Invalid restart file {path}: {why}")
+
+    natoms, ntypes = int(head["natoms"]), int(head["ntypes"])
+    box = np.concatenate([head["boxlo"], head["boxhi"]])
+    if natoms < 0 or ntypes < 1 or not np.isfinite(box).all() or \
+            not (head["boxhi"] > head["boxlo"]).all() or \
+            not (np.isfinite(float(head["dt"])) and float(head["dt"]) > 0):
+        raise bad("invalid header (natoms, ntypes, box or timestep)")
+    counts = fh.get("atoms/rank_counts")
+    if counts is None or counts.dtype.kind not in "iu" or \
+            counts.shape != (int(head["nprocs"]),):
+        raise bad("missing or invalid dataset atoms/rank_counts")
+    counts = counts[()].astype(np.int64)
+    if (counts < 0).any() or counts.sum() != natoms:
+        raise bad(f"rows per rank {counts.tolist()} do not sum to {natoms} atoms")
+    for name in FIELDS_RESTART + ("f", "torque"):
+        ds = fh.get(f"atoms/{name}")
+        width = WIDTH.get(name, 1)
+        shape = (natoms,) if width == 1 else (natoms, width)
+        kinds = "iu" if name in INT_FIELDS else "f"
+        if ds is None:
+            raise bad(f"missing dataset atoms/{name}")
+        if getattr(ds, "shape", None) != shape or ds.dtype.kind not in kinds:
+            raise bad(f"dataset atoms/{name} has shape {getattr(ds, 'shape', None)} "
+                      f"and type {getattr(ds, 'dtype', None)}, expected {shape} "
+                      f"{'integers' if kinds == 'iu' else 'floats'}")
+    for name in _dataset_names(fh):
+        ds = fh[name]
+        if name.startswith("neighbor/") and (len(ds) != natoms or ds.dtype.kind != "f"):
+            raise bad(f"dataset {name} has shape {ds.shape}, expected {natoms} rows")
+    tags = fh["atoms/tag"][()]
+    if natoms and tags.min() < 1:
+        raise bad(f"invalid atom ID {tags.min()}")
+    if len(np.unique(tags)) != natoms:
+        raise bad("duplicate atom IDs")
+    chunk = _chunk_rows()
+    for start in range(0, natoms, chunk):
+        rows = slice(start, start + chunk)
+        types = fh["atoms/type"][rows]
+        if ((types < 1) | (types > ntypes)).any():
+            k = int(np.flatnonzero((types < 1) | (types > ntypes))[0])
+            raise bad(f"atom {tags[start + k]} has type {types[k]} "
+                      f"(atom types = {ntypes})")
+        if not np.isin(fh["atoms/lineflag"][rows], (0, 1)).all():
+            raise bad("invalid lineflag (must be 0 or 1)")
+        for name in FIELDS_RESTART + ("f", "torque"):
+            if name not in INT_FIELDS and not np.isfinite(fh[f"atoms/{name}"][rows]).all():
+                raise bad(f"non-finite value in atoms/{name}")
+        if not (fh["atoms/rmass"][rows] > 0).all() or (fh["atoms/length"][rows] < 0).any():
+            raise bad("invalid mass or length (mass must be > 0, length >= 0)")
+    return counts
 
 
 def _text(value):
