@@ -54,7 +54,10 @@ class Verlet:
                 sim.atom.sort()
                 sim.atom.schedule_sort(update.ntimestep)
             sim.comm.borders()
+            sim.modify.call("setup_pre_neighbor")       # fix rigid
             sim.neighbor.build()
+        else:
+            sim.modify.call("setup_pre_neighbor")
         self.force_compute(update.ntimestep, setup=True)
         if hasattr(sim.force.pair, "report_overlaps"):
             sim.force.pair.report_overlaps()
@@ -126,6 +129,7 @@ class Verlet:
                     atom.schedule_sort(step)
                 comm.borders()
                 timer.stamp("Comm")
+                modify.call("pre_neighbor")             # fix rigid
                 neighbor.build()
                 timer.stamp("Neigh")
             else:

@@ -79,6 +79,10 @@ fix 3 all pour 4 1 7 region feed length one 1.0
 run 2
 """
 
+# the warm-up rods as rigid bodies (one per molecule), with a thermostat
+WARMUP_RIGID = WARMUP.replace("fix 1 all nve/line",
+                              "fix 1 all rigid molecule langevin 1.0 1.0 1.0 5")
+
 # two rod lengths, so that line/lj compiles its general kernel (a scene whose
 # rods all have one sub-particle count gets a specialisation on first use)
 WARMUP_DATA = """dem2d warm-up scene
@@ -132,12 +136,13 @@ def compile_kernels(sim):
     sim.message("Compiling Numba kernels (first run only; cached for later runs) ...")
     if sim.me == 0:
         from mpi4py import MPI
+
         from .simulation import Simulation
         with tempfile.TemporaryDirectory() as tmp:
             data = os.path.join(tmp, "data.warmup")
             with open(data, "w") as fh:
                 fh.write(WARMUP_DATA)
-            for script in (WARMUP, WARMUP_GRAN, WARMUP_POUR):
+            for script in (WARMUP, WARMUP_GRAN, WARMUP_POUR, WARMUP_RIGID):
                 inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
                 for line in script.format(data=data, tmp=tmp).strip().splitlines():
                     inner.input.one(line)

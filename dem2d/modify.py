@@ -7,8 +7,9 @@ list per hook so the step loop only calls fixes that asked.
 from .errors import DemError
 from .registry import lookup
 
-HOOKS = ("initial_integrate", "post_integrate", "pre_exchange", "pre_force",
-         "post_force", "final_integrate", "end_of_step", "setup_pre_exchange")
+HOOKS = ("initial_integrate", "post_integrate", "pre_exchange", "pre_neighbor",
+         "pre_force", "post_force", "final_integrate", "end_of_step",
+         "setup_pre_exchange", "setup_pre_neighbor")
 
 
 class Fix:
@@ -30,6 +31,11 @@ class Fix:
 
     def scalar(self):
         raise DemError(f"Fix {self.id} does not compute a scalar")
+
+    def dof_remove(self, groupbit):
+        """Degrees of freedom this fix removes from a temperature of the group
+        with mask ``groupbit`` (LAMMPS's Fix::dof; collective)."""
+        return 0
 
     def vector(self):
         raise DemError(f"Fix {self.id} does not compute a vector")
@@ -144,5 +150,5 @@ class Modify:
         return bool(self.lists[hook])
 
     def extra_dof(self, groupbit):
-        """Degrees of freedom removed by fixes (none of ours remove any yet)."""
-        return 0
+        """Degrees of freedom removed by fixes (LAMMPS's Modify::net_dof)."""
+        return sum(fix.dof_remove(groupbit) for fix in self.fixes.values())

@@ -480,13 +480,15 @@ def endpoints_not_shorter(x, theta, length, max_iter=8):
 
 
 def write_data(path, rods, velocities=None, omega=None, types=None,
-               molecules=None, density=1.0, title=None, exact_length=True):
+               molecules=None, density=1.0, title=None, exact_length=True,
+               images=None):
     """Write a LAMMPS data file for ``atom_style line`` (2d, z bounds -0.5 0.5).
 
     ``Atoms # line`` lines are ``id molecule type lineflag density x y z`` with
     lineflag 1; ``Lines`` lines are ``id x1 y1 x2 y2``.  ``velocities`` (n, 2 or
     3) and ``omega`` (n,) or (n, 3) add a ``Velocities`` section
     ``id vx vy vz wx wy wz``.  Default molecule ID is the atom ID, default type 1.
+    ``images`` (n, 2) integers appends ``ix iy 0`` to every Atoms line.
 
     All reals are written with %.17g (exact round trip).  The centre written
     is the midpoint of the written endpoints, which is what LAMMPS resets the
@@ -521,9 +523,11 @@ def write_data(path, rods, velocities=None, omega=None, types=None,
     lines.append("")
     lines.append("Atoms # line")
     lines.append("")
+    img = [""] * n if images is None else \
+        [f" {a} {b} 0" for a, b in np.asarray(images, dtype=np.int64)]
     for k in range(n):
         lines.append(f"{ids[k]} {mols[k]} {types[k]} 1 {g % dens[k]} "
-                     f"{g % x[k, 0]} {g % x[k, 1]} 0")
+                     f"{g % x[k, 0]} {g % x[k, 1]} 0{img[k]}")
     lines.append("")
     lines.append("Lines")
     lines.append("")

@@ -1,0 +1,210 @@
+"""fix rigid and rigid/small: mass properties against closed forms, runs against
+LAMMPS (same data file and script) on 1, 2 and 3 ranks, rods turning with their
+bodies, energy conservation, and refusals.
+
+LAMMPS 22Jul2025 treats a line particle in a rigid body as a sphere of radius
+l/2 (own moment m l^2/10, angle never updated while the body turns).  The
+parity scene therefore uses rods shorter than the line/lj sub-particle size
+(one LJ site at the rod centre, so forces do not depend on rod angles) and an
+``infile`` with the closed-form moments, which LAMMPS then takes as given.
+"""
+
+import io
+
+import numpy as np
+import pytest
+from lammps_ref import have_lmp, read_dump, read_thermo, run_lmp
+from mpi4py import MPI
+from rigid_scenes import mass_properties, polygon_gas, write_infile
+from scenes import run_dem2d
+
+from dem2d import styles  # noqa: F401
+from dem2d.errors import DemError
+from dem2d.simulation import Simulation
+
+NBODY, NFREE = 16, 10
+
+SCRIPT = """units lj
+dimension 2
+atom_style line
+{map}
+boundary p p p
+read_data data.gas
+pair_style line/lj 2.5
+pair_coeff * * 0.25 0.25 1.0 0.25 2.5
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes exclude molecule/intra all
+group bodies molecule <= {nbody}
+group free subtract all bodies
+fix 1 bodies {style} molecule {extra}
+fix 3 free nve/line
+fix 2 all enforce2d
+compute ke all ke
+compute rot all erotate/asphere
+timestep 0.002
+thermo_style custom step c_ke c_rot pe temp
+thermo_modify format float %.16g
+thermo 100
+dump 1 all custom {steps} {dump} id x y vx vy omegaz
+dump_modify 1 sort id format float %.17g
+run {steps}
+"""
+
+
+def script(style, dump, steps, extra="", lammps=False):
+    return SCRIPT.format(map="atom_modify map array" if lammps else "", nbody=NBODY,
+                         style=style, extra=extra, steps=steps, dump=dump)
+
+
+@pytest.fixture(scope="module")
+def short_gas(tmp_path_factory):
+    """Triangles and squares of 0.2-long rods (one LJ site each) plus free rods;
+    some bodies straddle the periodic boundaries."""
+    work = tmp_path_factory.mktemp("rigid")
+    info = polygon_gas(str(work / "data.gas"), nbody=NBODY, nfree=NFREE, rod_length=0.2)
+    assert info["straddle"]
+    write_infile(str(work / "bodies.txt"), mass_properties(str(work / "data.gas")),
+                 range(1, NBODY + 1))
+    return work
+
+
+def _dem2d(work, text, nprocs=1):
+    run_dem2d(text, str(work), nprocs=nprocs, input_name=f"in.{nprocs}")
+    return read_thermo(str(work / "log.dem2d"))[-1]
+
+
+def _compare(tl, td, ref, got, steps):
+    np.testing.assert_array_equal(tl["Step"], td["Step"])
+    for key in ("c_ke", "c_rot", "PotEng", "Temp"):
+        scale = np.abs(tl[key]).max()
+        assert np.abs(tl[key] - td[key]).max() <= 1e-9 * scale, key
+    np.testing.assert_array_equal(ref[:, 0], got[:, 0])
+    assert np.abs(got[:, 1:] - ref[:, 1:]).max() <= 1e-8
+    # the run did something: bodies moved and the pair energy changed
+    assert np.ptp(tl["PotEng"]) > 10 * abs(tl["PotEng"][0])
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("style,ranks", [("rigid", (1, 2, 3)), ("rigid/small", (1, 3))])
+def test_runs_match_lammps(short_gas, style, ranks):
+    steps = 1000
+    work = short_gas
+    run_lmp(script(style, "lmp.dump", steps, "infile bodies.txt", lammps=True), str(work),
+            input_name="in.lmp", log_name="log.lmp")
+    tl = read_thermo(str(work / "log.lmp"))[-1]
+    ref = read_dump(str(work / "lmp.dump"))[steps]["data"]
+    for n in ranks:
+        # one rank computes the mass properties itself; the others read them
+        extra = "" if n == 1 else "infile bodies.txt"
+        td = _dem2d(work, script(style, f"d{n}.dump", steps, extra), nprocs=n)
+        got = read_dump(str(work / f"d{n}.dump"))[steps]["data"]
+        _compare(tl, td, ref, got, steps)
+
+
+class Scene:
+    def __init__(self, data, body):
+        self.sim = Simulation(world=MPI.COMM_SELF, screen=io.StringIO(), logname=None)
+        for line in (f"units lj\ndimension 2\natom_style line\nboundary p p p\n"
+                     f"read_data {data}\n" + body).strip().splitlines():
+            self.sim.input.one(line)
+
+    def run(self, n):
+        self.sim.input.one(f"run {n} pre no post no")
+
+
+def test_mass_properties_closed_form(tmp_path):
+    """Mass, unwrapped centre, Izz (rods as uniform segments), vcm and angular
+    momentum of bodies of 1-long rods straddling the boundaries, against
+    numpy sums over the data file."""
+    data = str(tmp_path / "data.long")
+    polygon_gas(data, nbody=NBODY, nfree=0)
+    props = mass_properties(data)
+    s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
+              "neigh_modify exclude molecule/intra all\nfix 1 all rigid molecule\n")
+    s.run(0)
+    rows = s.sim.modify.get_fix("1").body_rows()
+    for b, mol in enumerate(sorted(props)):
+        p = props[mol]
+        assert rows["mass"][b] == pytest.approx(p["mass"], rel=1e-14)
+        np.testing.assert_allclose(rows["x"][b], p["xcm"], rtol=0, atol=1e-13)
+        assert rows["izz"][b] == pytest.approx(p["izz"], rel=1e-13)
+        np.testing.assert_allclose(rows["v"][b], p["vcm"], rtol=0, atol=1e-13)
+        assert rows["omega"][b] == pytest.approx(p["lz"] / p["izz"], rel=1e-12)
+    # f_1: translational + rotational kinetic energy over 3 dof per body
+    twice_ke = sum(p["mass"] * p["vcm"] @ p["vcm"] + p["lz"] ** 2 / p["izz"]
+                   for p in props.values())
+    assert s.sim.modify.get_fix("1").scalar() == pytest.approx(twice_ke / (3 * NBODY),
+                                                               rel=1e-12)
+
+
+def _rod_ends(sim):
+    atom = sim.atom
+    n = atom.nlocal
+    order = np.argsort(atom.tag[:n])
+    e1, e2 = atom.avec.endpoints(n)
+    img = sim.domain.image_shift(atom.image[:n])
+    return (e1 + img)[order], (e2 + img)[order]
+
+
+def test_rods_turn_with_free_body(tmp_path):
+    """A lone square of 1-long rods spinning freely: its angle grows as w t, every
+    rod's angle with it, the corners stay joined, and the kinetic energy stays
+    1/2 M v^2 + 1/2 Izz w^2 with Izz = 4 (m (1/2)^2 + m/12)."""
+    data = str(tmp_path / "data.one")
+    polygon_gas(data, nbody=2, box=20.0, seed=5, speed=3.0)
+    s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 0.0 0.25 2.5\n"
+              "group sq molecule 2\nfix 1 sq rigid single\ntimestep 0.001\n")
+    fix = s.sim.modify.get_fix("1")
+    s.run(0)
+    w = fix.omega[0]
+    assert fix.izz[0] == pytest.approx(4 * (0.25 + 1 / 12), rel=1e-14)
+    e1, e2 = _rod_ends(s.sim)
+    theta0 = np.arctan2(*(e2 - e1)[3:7].T[::-1])
+    s.run(2000)
+    e1, e2 = _rod_ends(s.sim)
+    theta = np.arctan2(*(e2 - e1)[3:7].T[::-1])
+    turn = np.angle(np.exp(1j * (theta - theta0)))
+    assert abs(w) > 0.1
+    np.testing.assert_allclose(turn, np.angle(np.exp(1j * w * 2.0)), atol=1e-9)
+    np.testing.assert_allclose(e2[3:7], np.roll(e1[3:7], -1, axis=0), atol=1e-12)
+    assert fix.omega[0] == pytest.approx(w, rel=1e-13)
+
+
+def test_long_rod_gas_conserves_energy(tmp_path):
+    """line/lj gas of rigid triangles and squares of 1-long rods: total energy
+    (translation + rotation + pair) drifts by less than 1% of the kinetic energy
+    over 2000 steps (LAMMPS 22Jul2025, whose rods do not turn, gains 5x)."""
+    data = str(tmp_path / "data.long")
+    polygon_gas(data, nbody=NBODY, nfree=NFREE)
+    s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
+              "neigh_modify exclude molecule/intra all\ngroup bodies molecule <= 16\n"
+              "group free subtract all bodies\nfix 1 bodies rigid molecule\n"
+              "fix 2 free nve/line\ncompute ke all ke\ncompute rot all erotate/asphere\n"
+              "compute pe all pe\ntimestep 0.001\n"
+              "variable e equal c_ke+c_rot+c_pe\nvariable k equal c_ke+c_rot\n")
+    energies = []
+    for _ in range(10):
+        s.run(200)
+        energies.append((s.sim.variable.compute_equal("e"),
+                         s.sim.variable.compute_equal("k")))
+    e = np.array(energies)
+    assert np.ptp(e[:, 1]) > 0.3 * e[0, 1]          # the gas really interacts
+    assert np.ptp(e[:, 0]) < 0.01 * e[:, 1].mean()
+
+
+@pytest.mark.parametrize("args,message", [
+    ("rigid molecule temp 1 1 1", "keyword temp is not supported"),
+    ("rigid molecule iso 0 0 1", "keyword iso is not supported"),
+    ("rigid/small single", "bodystyle must be one of molecule, custom"),
+    ("rigid molecule force * on on on", "z force cannot be on"),
+    ("rigid molecule torque 1 on off on", "xy torque cannot be on"),
+    ("rigid molecule langevin 1 1 0 5", "Tperiod must be >"),
+    ("rigid custom i_b", "custom i_b is not supported"),
+])
+def test_refusals(tmp_path, args, message):
+    data = str(tmp_path / "data.two")
+    polygon_gas(data, nbody=2)
+    with pytest.raises(DemError, match=message):
+        s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
+                  f"fix 1 all {args}\n")
+        s.run(0)
