@@ -71,8 +71,8 @@ def mass_properties(data_path):
 
 def write_infile(path, props, mols, box_lo=0.0, box_len=10.0):
     """A fix rigid infile for the molecules ``mols``: the centre wrapped into the
-    box with its image flags; ixx = iyy = 10 Izz (in-plane moments play no role
-    in 2D, and this keeps z the third principal axis for LAMMPS)."""
+    box with its image flags; ixx = iyy = Izz / 2 (in-plane moments play no role
+    in 2D; below Izz they keep z LAMMPS's third principal axis)."""
     rows = []
     for mol in mols:
         p = props[mol]
@@ -80,7 +80,7 @@ def write_infile(path, props, mols, box_lo=0.0, box_len=10.0):
         xw = p["xcm"] - img * box_len
         g = "%.17g"
         rows.append(f"{mol} {g % p['mass']} {g % xw[0]} {g % xw[1]} 0 "
-                    f"{g % (10 * p['izz'])} {g % (10 * p['izz'])} {g % p['izz']} 0 0 0 "
+                    f"{g % (p['izz'] / 2)} {g % (p['izz'] / 2)} {g % p['izz']} 0 0 0 "
                     f"{g % p['vcm'][0]} {g % p['vcm'][1]} 0 0 0 {g % p['lz']} "
                     f"{img[0]} {img[1]} 0")
     with open(path, "w") as fh:

@@ -42,7 +42,7 @@ fix 2 all enforce2d
 compute ke all ke
 compute rot all erotate/asphere
 timestep 0.002
-thermo_style custom step c_ke c_rot pe temp
+thermo_style custom step c_ke c_rot pe temp {scalar}
 thermo_modify format float %.16g
 thermo 100
 dump 1 all custom {steps} {dump} id x y vx vy omegaz
@@ -53,7 +53,8 @@ run {steps}
 
 def script(style, dump, steps, extra="", lammps=False):
     return SCRIPT.format(map="atom_modify map array" if lammps else "", nbody=NBODY,
-                         style=style, extra=extra, steps=steps, dump=dump)
+                         style=style, extra=extra, steps=steps, dump=dump,
+                         scalar="f_1" if style == "rigid" else "")
 
 
 @pytest.fixture(scope="module")
@@ -75,7 +76,7 @@ def _dem2d(work, text, nprocs=1):
 
 def _compare(tl, td, ref, got, steps):
     np.testing.assert_array_equal(tl["Step"], td["Step"])
-    for key in ("c_ke", "c_rot", "PotEng", "Temp"):
+    for key in ("c_ke", "c_rot", "PotEng", "Temp", "f_1"):
         scale = np.abs(tl[key]).max()
         assert np.abs(tl[key] - td[key]).max() <= 1e-9 * scale, key
     np.testing.assert_array_equal(ref[:, 0], got[:, 0])
@@ -208,3 +209,44 @@ def test_refusals(tmp_path, args, message):
         s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
                   f"fix 1 all {args}\n")
         s.run(0)
+
+
+LANGEVIN = """units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data data.free
+fix 1 all rigid molecule langevin 1.0 1.0 0.5 4821 {extra}
+timestep 0.005
+thermo_style custom step f_1
+thermo_modify format float %.16g
+thermo 10
+run 300
+"""
+
+
+def _half_means(t, f):
+    """Means of f over the two halves of t >= 0.25."""
+    return np.array([b.mean() for b in np.array_split(f[t >= 0.25], 2)])
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_langevin_relaxation_matches_closed_form_and_lammps(tmp_path):
+    """1000 free triangles and squares of short rods, from rest, thermostatted to
+    T = 1 with Tperiod 0.5: each in-plane dof relaxes as <K> = T/2 (1 - e^(-2t/0.5)).
+    dem2d's f_1 and LAMMPS's (given the closed-form moments by an infile) follow
+    that curve within 4% (their random numbers differ)."""
+    nb = 1000
+    data = str(tmp_path / "data.free")
+    polygon_gas(data, nbody=nb, box=110.0, speed=0.0, rod_length=0.2)
+    write_infile(str(tmp_path / "bodies.txt"), mass_properties(data), range(1, nb + 1))
+    run_lmp(LANGEVIN.format(extra="infile bodies.txt"), str(tmp_path), input_name="in.lmp",
+            log_name="log.lmp")
+    tl = read_thermo(str(tmp_path / "log.lmp"))[-1]
+    td = _dem2d(tmp_path, LANGEVIN.format(extra=""))
+    t = tl["Step"] * 0.005
+    expect = 1.0 - np.exp(-2.0 * t / 0.5)
+    for f in (td["f_1"], tl["f_1"]):
+        assert f[0] == 0.0
+        ratio = _half_means(t, f / np.where(expect > 0, expect, 1.0))
+        np.testing.assert_allclose(ratio, 1.0, atol=0.04)
