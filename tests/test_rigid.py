@@ -250,3 +250,40 @@ def test_langevin_relaxation_matches_closed_form_and_lammps(tmp_path):
         assert f[0] == 0.0
         ratio = _half_means(t, f / np.where(expect > 0, expect, 1.0))
         np.testing.assert_allclose(ratio, 1.0, atol=0.04)
+
+
+RESTART_HEAD = """units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data data.gas
+"""
+RESTART_SETTINGS = """neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes exclude molecule/intra all
+group bodies molecule <= 16
+group free subtract all bodies
+fix 1 bodies rigid/small molecule langevin 1.0 1.0 1.0 77 reinit {reinit}
+fix 3 free nve/line
+timestep 0.002
+"""
+PAIR = "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
+DUMP = ("dump d all custom 200 {name} id x y vx vy omegaz c_e[1] c_e[2]\n"
+        "compute e all property/atom end1x end1y\n"
+        "dump_modify d sort id format float %.17g\n")
+
+
+@pytest.mark.parametrize("reinit", ["yes", "no"])
+def test_restart_continues_exactly(tmp_path, reinit):
+    """100 + 100 steps through write_restart/read_restart give the 200-step run
+    bit for bit: body centres, angles, velocities and the thermostat."""
+    polygon_gas(str(tmp_path / "data.gas"), nbody=NBODY, nfree=NFREE)
+    settings = RESTART_SETTINGS.format(reinit=reinit)
+    head = RESTART_HEAD + PAIR + settings
+    run_dem2d(head + DUMP.format(name="full.dump") + "run 200\n", str(tmp_path))
+    run_dem2d(head + "run 100\nwrite_restart r.h5\n", str(tmp_path))
+    run_dem2d("read_restart r.h5\n" + settings + DUMP.format(name="second.dump")
+              + "run 100\n", str(tmp_path))
+    a = read_dump(str(tmp_path / "full.dump"))[200]["data"]
+    b = read_dump(str(tmp_path / "second.dump"))[200]["data"]
+    assert np.ptp(a[:, 5]) > 0.1            # bodies spin
+    assert np.array_equal(a, b), f"max diff {np.abs(a - b).max()}"

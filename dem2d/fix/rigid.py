@@ -85,6 +85,8 @@ class FixRigid(Fix):
             else:
                 a.unknown(key)
         self.setupflag = False
+        self.restored = False           # body state from a restart file
+        self.state_read = False
         self.nbody = 0
         self.hooks = self.hooks + (("post_force",) if self.langevin else ())
 
@@ -321,19 +323,19 @@ class FixRigid(Fix):
         self.dtv = sim.update.dt
         self.dtf = 0.5 * sim.update.dt * sim.ftm2v
         self.dtq = 0.5 * sim.update.dt
-        if self.reinit or not self.setupflag:
+        if (self.reinit and not self.restored) or not self.setupflag:
             self.setup_bodies_static()
             if not self.infile:         # as LAMMPS: unlisted bodies start at rest
                 self.setup_bodies_dynamic()
             self.setupflag = True
+        self.restored = False
         ndof = self.fflag.sum() + self.tflag.sum()
         self.tfactor = sim.mvv2e / (ndof * sim.boltz) if ndof > 0 else 0.0
 
     def setup(self):
         self.compute_forces_and_torques(langevin=False)
         self.langextra[:] = 0.0
-        self.omega = np.where(self.izz > 0, self.angmom / np.where(self.izz > 0, self.izz, 1),
-                              0.0)
+        kr.set_omega(self.angmom, self.izz, self.quat, self.omega)
         self.set_xv(positions=False)
 
     def compute_forces_and_torques(self, langevin=True):
@@ -391,6 +393,36 @@ class FixRigid(Fix):
                            self.omega, self.izz, self.quat, self.fflag, self.tflag,
                            self.dtf)
         self.set_xv(positions=False)
+
+    # ---- restart ------------------------------------------------------------------
+    STATE = ("masstotal", "nrigid", "xcm", "vcm", "fcm", "angmom", "omega", "torque", "izz",
+             "quat", "imagebody", "fflag", "tflag", "langextra", "inbody", "izz_file",
+             "body_of", "displace_of", "orient_of")
+
+    def write_restart_state(self):
+        if not self.setupflag:
+            return {"nbody": 0}
+        state = {name: getattr(self, name) for name in self.STATE}
+        state["nbody"] = self.nbody
+        return state
+
+    def read_restart_state(self, state):
+        """Body state as written: the first run after read_restart continues it
+        instead of recomputing the bodies from their rods (exact continuation)."""
+        if not state.get("nbody"):
+            return
+        self.nbody = int(state["nbody"])
+        for name in self.STATE:
+            value = np.array(state[name])
+            old = getattr(self, name, None)
+            setattr(self, name, value.astype(old.dtype) if isinstance(old, np.ndarray)
+                    else value)
+        self.imagebody = self.imagebody.astype(np.int32)
+        self.sums = np.zeros((self.nbody, 3))
+        self.random = np.zeros((self.nbody, 3))
+        self.setupflag = True
+        self.restored = not self.state_read     # later calls: same state, no skip
+        self.state_read = True
 
     # ---- output -----------------------------------------------------------------------
     def scalar(self):

@@ -138,3 +138,10 @@ def uniforms(seed, step, out):
     for b in range(out.shape[0]):
         for c in range(out.shape[1]):
             out[b, c] = uniform(seed, b + 1, step, c)
+
+
+@njit(cache=True, error_model="numpy")
+def set_omega(angmom, izz, quat, omega):
+    """Angular velocities from angular momenta, as final_integrate computes them."""
+    for b in range(len(angmom)):
+        omega[b] = _omega(angmom[b], izz[b], quat[b, 0], quat[b, 1])
