@@ -287,3 +287,26 @@ def test_restart_continues_exactly(tmp_path, reinit):
     b = read_dump(str(tmp_path / "second.dump"))[200]["data"]
     assert np.ptp(a[:, 5]) > 0.1            # bodies spin
     assert np.array_equal(a, b), f"max diff {np.abs(a - b).max()}"
+
+
+def test_bodystyles_define_the_same_bodies(tmp_path):
+    """molecule, group, custom v_name and single (one fix per body) give the
+    same bodies and the same trajectory of body 2 (a square)."""
+    data = str(tmp_path / "data.three")
+    polygon_gas(data, nbody=3, box=12.0, seed=9, speed=1.0)
+    pair = ("pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 1.0 0.25 2.5\n"
+            "neigh_modify exclude molecule/intra all\ntimestep 0.002\n")
+    groups = "group b1 molecule 1\ngroup b2 molecule 2\ngroup b3 molecule 3\n"
+    ways = {"molecule": "fix 1 all rigid molecule\n",
+            "group": groups + "fix 1 all rigid group 3 b1 b2 b3\n",
+            "custom": "variable m atom 10*mol+1\nfix 1 all rigid custom v_m\n",
+            "single": groups + "fix 1 b1 rigid single\nfix 2 b2 rigid single\n"
+                      "fix 3 b3 rigid single\n"}
+    ends = {}
+    for name, fix in ways.items():
+        s = Scene(data, pair + fix)
+        s.run(300)
+        ends[name] = np.concatenate(_rod_ends(s.sim), axis=1)
+    assert np.ptp(ends["molecule"][:, 0]) > 0
+    for name in ("group", "custom", "single"):
+        np.testing.assert_allclose(ends[name], ends["molecule"], rtol=0, atol=1e-12)
