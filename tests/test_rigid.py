@@ -102,6 +102,46 @@ def test_runs_match_lammps(short_gas, style, ranks):
         _compare(tl, td, ref, got, steps)
 
 
+DEFORM = """fix 4 all deform 1 x scale 1.08 y scale 1.08
+run 500
+unfix 4
+undump 1
+change_box all triclinic
+fix 4 all deform 1 xy erate 0.05 units box
+dump 1 all custom 100 {dump} id x y vx vy omegaz
+dump_modify 1 sort id format float %.17g
+run 200
+"""
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("style,ranks", [("rigid", (1, 3)), ("rigid/small", (2,))])
+def test_deform_and_shear_match_lammps(short_gas, style, ranks):
+    """500 steps of box expansion (remap x moves the body centres) then 200 of
+    triclinic shear (xy erate), bodies kept by reinit no: LAMMPS's thermo and
+    rod trajectories.  (Under shear the two codes' round-off differences grow
+    about tenfold per 25 steps after step 640: 1e-12 there, 3e-8 at step 790.)"""
+    work = short_gas
+
+    def text(dump, lammps):
+        t = script(style, dump, 500, "infile bodies.txt reinit no", lammps=lammps)
+        return t.replace("run 500\n", DEFORM.format(dump=dump))
+
+    run_lmp(text("lmpdef.dump", True), str(work), input_name="in.lmp", log_name="log.lmp")
+    thermo = read_thermo(str(work / "log.lmp"))
+    ref = read_dump(str(work / "lmpdef.dump"))[700]["data"]
+    assert len(thermo) == 2
+    for n in ranks:
+        run_dem2d(text(f"def{n}.dump", False), str(work), nprocs=n, input_name=f"in.{n}")
+        mine = read_thermo(str(work / "log.dem2d"))
+        got = read_dump(str(work / f"def{n}.dump"))[700]["data"]
+        for tl, td in zip(thermo, mine):
+            for key in tl:
+                scale = np.abs(tl[key]).max()
+                assert np.abs(tl[key] - td[key]).max() <= 1e-9 * scale, key
+        assert np.abs(got[:, 1:] - ref[:, 1:]).max() <= 1e-8
+
+
 class Scene:
     def __init__(self, data, body):
         self.sim = Simulation(world=MPI.COMM_SELF, screen=io.StringIO(), logname=None)

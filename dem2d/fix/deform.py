@@ -240,8 +240,13 @@ class FixDeform(Fix):
         if self.remap == "x":
             sel = (atom.mask[:n] & self.groupbit) != 0
             lam = dom.x2lamda(atom.x[:n][sel])
+            bodies = [f for f in sim.modify.fixes.values() if hasattr(f, "deform_box")]
+            for f in bodies:            # rigid body centres move with the box too
+                f.deform_box(0)
             dom.change_box(lo, hi, xy)
             atom.x[:n][sel] = dom.lamda2x(lam)
+            for f in bodies:
+                f.deform_box(1)
         else:
             dom.change_box(lo, hi, xy)
         if self.flip and dom.triclinic:

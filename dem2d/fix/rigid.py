@@ -178,7 +178,7 @@ class FixRigid(Fix):
         self.izz_file = np.zeros(nb)
         if self.infile:
             self._read_infile()
-        dom.wrap_arrays(self.xcm, self.imagebody)
+        self.remap_centres()
         d = xu - dom.image_shift(self.imagebody[np.maximum(body, 0)]) - \
             self.xcm[np.maximum(body, 0)]
         d[~sel] = 0.0
@@ -308,11 +308,36 @@ class FixRigid(Fix):
         self.xcmimage[self.body < 0] = 0
 
     def pre_neighbor(self):
-        self.sim.domain.wrap_arrays(self.xcm, self.imagebody)
+        self.remap_centres()
         self.refresh_local()
+
+    def remap_centres(self):
+        """Body centres back into the box, images counted (LAMMPS's
+        Domain::remap: a tilted box wraps in fractional coordinates, and its
+        centres always go through x -> lamda -> x, as LAMMPS's do)."""
+        dom = self.sim.domain
+        if not dom.triclinic:
+            dom.wrap_arrays(self.xcm, self.imagebody)
+            return
+        lam = dom.x2lamda(self.xcm)
+        for d in range(2):
+            if dom.periodicity[d]:
+                shift = np.floor(lam[:, d]).astype(np.int32)
+                lam[:, d] -= shift
+                self.imagebody[:, d] += shift
+                lam[:, d] = np.maximum(lam[:, d], 0.0)
+        self.xcm = dom.lamda2x(lam)
 
     def setup_pre_neighbor(self):
         self.pre_neighbor()
+
+    def deform_box(self, flag):
+        """fix deform remap x: body centres to fractional coordinates of the old
+        box (flag 0) and back into the new one (flag 1), as LAMMPS's deform()."""
+        if not self.setupflag:
+            return
+        dom = self.sim.domain
+        self.xcm = dom.x2lamda(self.xcm) if flag == 0 else dom.lamda2x(self.xcm)
 
     # ---- run ------------------------------------------------------------------------
     def init(self):
