@@ -142,6 +142,47 @@ def test_deform_and_shear_match_lammps(short_gas, style, ranks):
         assert np.abs(got[:, 1:] - ref[:, 1:]).max() <= 1e-8
 
 
+def _last_local_frame(path):
+    """Rows of the last frame of a dump local file."""
+    with open(path) as fh:
+        text = fh.read().split("ITEM: ENTRIES")[-1]
+    return np.array([[float(w) for w in ln.split()] for ln in text.splitlines()[1:]
+                     if ln.strip() and not ln.startswith("ITEM")])
+
+
+BODIES = ("mol mass x y xu yu ix iy vx vy fx fy omegaz angmomz quatw quatk tqz "
+          "inertiaz").split()
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_body_trajectories_match_lammps(short_gas):
+    """compute rigid/local + dump local: every body's centre, image, velocity,
+    force, spin, angular momentum, quaternion, torque and Izz after 1000 steps
+    of rigid/small (dem2d on 2 ranks) against LAMMPS's."""
+    work = short_gas
+    out = ("compute b bodies rigid/local 1 " + " ".join(BODIES) + "\n"
+           "dump b all local 1000 {name} " + " ".join(
+               f"c_b[{k + 1}]" for k in range(len(BODIES))) + "\n"
+           "dump_modify b format float %.17g\n")
+    rows = {}
+    for name, lammps in (("lmp", True), ("dem2d", False)):
+        text = script("rigid/small", f"{name}.dump", 1000, "infile bodies.txt", lammps)
+        text = text.replace("run 1000", out.format(name=f"{name}.bodies") + "run 1000")
+        if lammps:
+            run_lmp(text, str(work), input_name="in.lmp", log_name="log.lmp")
+        else:
+            run_dem2d(text, str(work), nprocs=2, input_name="in.bodies")
+        data = _last_local_frame(str(work / f"{name}.bodies"))
+        rows[name] = data[np.argsort(data[:, 0])]
+    ref, got = rows["lmp"], rows["dem2d"]
+    assert ref.shape == got.shape == (NBODY, len(BODIES))
+    np.testing.assert_array_equal(got[:, [0, 6, 7]], ref[:, [0, 6, 7]])   # mol, images
+    assert np.abs(ref[:, 4:6] - ref[0, 4:6]).max() > 1.0       # bodies moved apart
+    for k, name in enumerate(BODIES):
+        scale = max(np.abs(ref[:, k]).max(), 1e-3)
+        assert np.abs(got[:, k] - ref[:, k]).max() <= 1e-8 * scale, name
+
+
 class Scene:
     def __init__(self, data, body):
         self.sim = Simulation(world=MPI.COMM_SELF, screen=io.StringIO(), logname=None)

@@ -99,6 +99,7 @@ class FixRigid(Fix):
         n = atom.nlocal
         ingroup = (atom.mask[:n] & self.groupbit) != 0
         if self.bodystyle == "single":
+            self.keys = np.array([1])
             return np.where(ingroup, 0, -1), 1
         if self.bodystyle == "group":
             body = np.full(n, -1, np.int64)
@@ -109,6 +110,7 @@ class FixRigid(Fix):
                 count += sel
             if sim.world.allreduce(int(np.any(count > 1))):
                 raise DemError("One or more atoms belong to multiple rigid bodies")
+            self.keys = np.arange(1, len(self.groups) + 1)
             return body, len(self.groups)
         if self.bodystyle == "molecule":
             key = atom.molecule[:n].astype(np.int64)
@@ -116,6 +118,7 @@ class FixRigid(Fix):
             key = np.floor(sim.variable.compute_atom(self.custom[2:])).astype(np.int64)
         keys = np.unique(np.concatenate(sim.world.allgather(np.unique(key[ingroup]))))
         body = np.where(ingroup, np.searchsorted(keys, key), -1)
+        self.keys = keys
         return body, len(keys)
 
     def _parse_flags(self):
@@ -422,7 +425,7 @@ class FixRigid(Fix):
     # ---- restart ------------------------------------------------------------------
     STATE = ("masstotal", "nrigid", "xcm", "vcm", "fcm", "angmom", "omega", "torque", "izz",
              "quat", "imagebody", "fflag", "tflag", "langextra", "inbody", "izz_file",
-             "body_of", "displace_of", "orient_of")
+             "body_of", "displace_of", "orient_of", "keys")
 
     def write_restart_state(self):
         if not self.setupflag:
@@ -476,6 +479,10 @@ class FixRigid(Fix):
             self.sim.warning("Computing temperature of portions of rigid bodies")
         whole = count == self.nrigid
         return int(np.sum(3 * count[whole] - 3))
+
+    def body_keys(self):
+        """Molecule ID (or custom value) of each body; body numbers otherwise."""
+        return self.keys
 
     def body_rows(self):
         """Per-body state (rank-replicated): id, mass, xcm, ycm, vx, vy, angle, omega."""
