@@ -95,3 +95,24 @@ def _box(path):
             if len(w) == 4 and w[2] in ("xlo", "ylo"):
                 box.append([float(w[0]), float(w[1])])
     return np.array(box)
+
+
+def polygon_pile(path, nbody=20, side=2.0, width=16.0, height=30.0, seed=2, gap=0.6):
+    """Triangles and squares (alternating) at rest, at random above y = 1 in a
+    box periodic in x only (0..width, 0..height)."""
+    tri = polygons.regular_vertices(3, side)
+    sq = polygons.regular_vertices(4, side)
+    radius = np.where(np.arange(nbody) % 2 == 0, np.hypot(*tri[0]), np.hypot(*sq[0]))
+    bounds = (0.0, width, 1.0, height)
+    centres, angles = polygons.place_polygons(nbody, radius, bounds, seed=seed, gap=gap,
+                                              periodic=(True, False))
+    parts = [polygons.polygon_rods(tri if b % 2 == 0 else sq, centres[b:b + 1],
+                                   angles[b:b + 1], first_molecule=b + 1)
+             for b in range(nbody)]
+    rods = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    x, image = polygons.wrap_into_box(rods["x"], (0.0, width, 0.0, height),
+                                      periodic=(True, False))
+    rodgen.write_data(path, dict(box=(0.0, width, 0.0, height), x=x, theta=rods["theta"],
+                                 length=rods["length"]),
+                      molecules=rods["molecule"], images=image, exact_length=False)
+    return rods

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from gran_scenes import Scene
-from rigid_scenes import polygon_gas
+from rigid_scenes import polygon_gas, polygon_pile
 
 SIDE, THICK = 3.0, 0.5
 
@@ -75,3 +75,38 @@ def test_damped_and_frictional_polygons_never_gain_energy(tmp_path, pair):
     e = np.array(e)
     assert np.all(np.diff(e) <= 1e-12 * e[0])
     assert e[-1] < 0.9 * e[0]                        # it really dissipated
+
+
+def test_pile_of_polygons_carries_its_weight(tmp_path):
+    """20 rigid triangles and squares dropped on a frictional floor settle; the
+    floor then pushes up with their total weight M g (1e-5).  As in LAMMPS, a
+    run's setup gives fix rigid the forces of the fixes defined before it, so
+    gravity and the wall come first."""
+    path = str(tmp_path / "data.pile")
+    rods = polygon_pile(path)
+    weight = 1.0 * rods["length"].sum()            # density 1, g = 1
+    dt = math.pi / math.sqrt(2000.0) / 50
+    scene = Scene(path, f"""pair_style line/gran/hooke/history 2000 NULL 50.0 NULL 0.5 1
+pair_coeff * * {THICK} {THICK}
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes exclude molecule/intra all
+comm_modify vel yes
+fix 2 all gravity 1.0 vector 0 -1 0
+fix 3 all wall/gran hooke/history 2000 NULL 50.0 NULL 0.5 1 yplane 0.0 NULL
+fix 1 all rigid molecule
+timestep {dt}
+compute ke all ke
+""", boundary="p f p")
+    scene.run(20000)
+    wall = scene.sim.modify.get_fix("3")
+    ke = scene.sim.modify.get_compute("ke")
+    forces = []
+    for _ in range(40):
+        scene.run(50)
+        forces.append(wall.vector()[1])
+    print(f"pile: floor force {np.mean(forces):.6g}, weight {weight:.6g}, "
+          f"ke {ke.scalar():.3g}")
+    assert ke.scalar() < 1e-4 * weight               # at rest
+    tops = scene.sim.atom.x[:scene.sim.atom.nlocal, 1].max()
+    assert tops > 2 * SIDE                           # a pile, not a single layer
+    assert np.mean(forces) == pytest.approx(weight, rel=1e-5)
