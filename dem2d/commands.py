@@ -13,6 +13,7 @@ from .region import region_command
 from .restart import read_restart, restart_command, write_restart_command
 from .write_data import write_data
 from .create_lines import create_lines
+from .create_polygons import create_polygons
 from .balance import balance_command
 from .registry import register
 from .update import run_command
@@ -162,6 +163,7 @@ TABLE = {
     "read_restart": read_restart,
     "write_data": write_data,
     "create_lines": create_lines,
+    "create_polygons": create_polygons,
     "balance": balance_command,
 }
 

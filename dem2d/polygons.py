@@ -67,10 +67,11 @@ def wrap_into_box(x, box, periodic=(True, True)):
 
 
 def place_polygons(count, radius, box, seed=0, gap=0.0, periodic=(True, True),
-                   max_tries=200000):
+                   max_tries=200000, existing=None):
     """Centres (count, 2) and angles (count,) of non-overlapping discs of the
     given circumradius (scalar or per body) in box, by random sequential
-    addition; raises ValueError when the box is too full."""
+    addition, also clear of ``existing`` discs (centres (m, 2), radii (m,));
+    raises ValueError when the box is too full."""
     rng = np.random.default_rng(seed)
     radius = np.broadcast_to(np.asarray(radius, float), (count,))
     lo = np.array([box[0], box[2]], float)
@@ -78,6 +79,7 @@ def place_polygons(count, radius, box, seed=0, gap=0.0, periodic=(True, True),
     L = hi - lo
     pad = np.where(periodic, 0.0, radius.max() + 0.5 * gap)
     centres = np.zeros((count, 2))
+    old_x, old_r = existing if existing is not None else (np.zeros((0, 2)), np.zeros(0))
     placed = 0
     tries = 0
     while placed < count:
@@ -85,12 +87,12 @@ def place_polygons(count, radius, box, seed=0, gap=0.0, periodic=(True, True),
         if tries > max_tries:
             raise ValueError(f"placed only {placed} of {count} polygons")
         p = lo + pad + rng.random(2) * (L - 2 * pad)
-        d = centres[:placed] - p
+        d = np.concatenate([centres[:placed], old_x]) - p
         for k in range(2):
             if periodic[k]:
                 d[:, k] -= L[k] * np.round(d[:, k] / L[k])
-        need = radius[:placed] + radius[placed] + gap
-        if placed and np.any(np.einsum("ij,ij->i", d, d) < need * need):
+        need = np.concatenate([radius[:placed], old_r]) + radius[placed] + gap
+        if len(d) and np.any(np.einsum("ij,ij->i", d, d) < need * need):
             continue
         centres[placed] = p
         placed += 1
