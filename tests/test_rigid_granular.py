@@ -110,3 +110,40 @@ compute ke all ke
     tops = scene.sim.atom.x[:scene.sim.atom.nlocal, 1].max()
     assert tops > 2 * SIDE                           # a pile, not a single layer
     assert np.mean(forces) == pytest.approx(weight, rel=1e-5)
+
+
+@pytest.mark.parametrize("gamma_n", [4.0, 20.0])
+def test_square_landing_flat_restitution(tmp_path, gamma_n):
+    """A rigid square of four rods (mass m each) lands flat on a wall/gran
+    floor: two contacts at each bottom corner (the bottom rod's end and the
+    side rod's end), each of stiffness Kn and damping -gamma_n m v (the wall's
+    m_eff is the rod mass), so M d'' = -4 Kn d - 4 m gamma_n d' with M = 4 m:
+    w0^2 = Kn/m, restitution exp(-pi beta/sqrt(1 - beta^2)), beta = gamma_n/(2 w0).
+    The square must not turn."""
+    from dem2d import polygons, rodgen
+    kn, side = 2000.0, 2.0
+    sq = polygons.regular_vertices(4, side)
+    rods = polygons.polygon_rods(sq, [[8.0, 1.0 + 0.5 * THICK + 1e-3]], [0.0])
+    path = str(tmp_path / "data.sq")
+    n = len(rods["x"])
+    rodgen.write_data(path, dict(box=(0.0, 16.0, 0.0, 10.0), x=rods["x"],
+                                 theta=rods["theta"], length=rods["length"]),
+                      velocities=np.tile([0.0, -0.5], (n, 1)), molecules=rods["molecule"],
+                      exact_length=False)
+    w0 = math.sqrt(kn / side)
+    beta = gamma_n / (2 * w0)
+    e_th = math.exp(-math.pi * beta / math.sqrt(1 - beta * beta))
+    tc = math.pi / (w0 * math.sqrt(1 - beta * beta))
+    dt = tc / 1000
+    scene = Scene(path, f"""pair_style line/gran/hooke {kn} NULL 0.0 NULL 0.0 1
+pair_coeff * * {THICK} {THICK}
+neigh_modify exclude molecule/intra all
+fix 3 all wall/gran hooke {kn} NULL {gamma_n} NULL 0.0 1 yplane 0.0 NULL
+fix 1 all rigid molecule
+timestep {dt}
+""", boundary="p f p")
+    scene.run(int(4 * tc / dt))
+    fix = scene.sim.modify.get_fix("1")
+    e = fix.vcm[0, 1] / 0.5
+    assert abs(e / e_th - 1) < 0.01, (e, e_th)
+    assert abs(fix.omega[0]) < 1e-12
