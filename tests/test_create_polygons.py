@@ -3,7 +3,6 @@ closer than the rod thickness, straddling polygons unwrapped by their image
 flags, and the same scene on 1 and 3 ranks."""
 
 import numpy as np
-
 from lammps_ref import read_dump
 from scenes import run_dem2d
 

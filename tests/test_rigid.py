@@ -76,7 +76,8 @@ def _dem2d(work, text, nprocs=1):
 
 def _compare(tl, td, ref, got, steps):
     np.testing.assert_array_equal(tl["Step"], td["Step"])
-    for key in ("c_ke", "c_rot", "PotEng", "Temp", "f_1"):
+    assert set(tl) == set(td)
+    for key in tl:
         scale = np.abs(tl[key]).max()
         assert np.abs(tl[key] - td[key]).max() <= 1e-9 * scale, key
     np.testing.assert_array_equal(ref[:, 0], got[:, 0])

@@ -10,7 +10,6 @@ import math
 
 import numpy as np
 import pytest
-
 from gran_scenes import Scene
 from rigid_scenes import polygon_gas, polygon_pile
 
