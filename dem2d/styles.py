@@ -14,3 +14,5 @@ from .compute import contact_local  # noqa: F401
 from .dump import local as dump_local, vtk_local as dump_vtk_local  # noqa: F401
 from .dump import gsd as dump_gsd  # noqa: F401
 from .fix import external  # noqa: F401
+from .fix import rigid  # noqa: F401
+from .compute import rigid_local  # noqa: F401
