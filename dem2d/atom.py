@@ -103,8 +103,8 @@ class Atom:
         from .atom_vec_line import AtomVecLine
         if name != "line":
             raise DemError(f"Unknown atom style {name} (dem2d supports: line)")
-        if self.sim.dimension != 2:
-            raise DemError("Atom_style line can only be used in 2d simulations")
+        # the dimension is checked when the box is made (LAMMPS: at init), so
+        # `atom_style line` may come before `dimension 2`
         self.style = name
         self.avec = AtomVecLine(self)
 

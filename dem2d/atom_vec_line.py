@@ -364,10 +364,13 @@ class AtomVecLine:
         isline = line >= 0
         if word in ("length", "theta"):
             return np.where(isline, getattr(self, word)[np.maximum(line, 0)], 0.0)
+        if word in ("end1z", "end2z"):          # every end lies in the plane z = 0
+            return np.zeros(n)
         if word in ("end1x", "end1y", "end2x", "end2y"):
             e1, e2 = self.endpoints(n)
             e = e1 if word[3] == "1" else e2
-            return e[:, 0 if word[-1] == "x" else 1].copy()
+            # LAMMPS reports 0 for a point particle's ends, not its centre
+            return np.where(isline, e[:, 0 if word[-1] == "x" else 1], 0.0)
         return None
 
     def check_bonus(self):

@@ -116,6 +116,11 @@ def _info(sim, args):
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
 
 
+def _thermo_style(sim, args):
+    sim.require_box("Thermo_style")       # LAMMPS refuses it before the box too
+    sim.output.thermo.set_style(args)
+
+
 def _timer(sim, args):
     """``timer`` levels are accepted; dem2d always keeps the section timings."""
     for word in args:
@@ -148,7 +153,7 @@ TABLE = {
     "compute": _compute,
     "uncompute": _uncompute,
     "thermo": lambda sim, a: sim.output.set_thermo_every(a),
-    "thermo_style": lambda sim, a: sim.output.thermo.set_style(a),
+    "thermo_style": _thermo_style,
     "thermo_modify": lambda sim, a: sim.output.thermo.modify(a),
     "dump": dump_command,
     "dump_modify": dump_modify,

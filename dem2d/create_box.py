@@ -6,6 +6,8 @@ from .errors import DemError
 def setup_box(sim, ntypes, lo, hi, zlo=-0.5, zhi=0.5):
     if sim.dimension != 2:
         raise DemError("dem2d needs 'dimension 2' before the box is created")
+    if not sim.domain.periodicity[2]:
+        raise DemError("Must use periodic z boundary for 2d simulations")
     if sim.atom.avec is None:
         sim.atom.set_style("line")
     sim.domain.set_box(lo, hi, zlo, zhi)

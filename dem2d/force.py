@@ -31,6 +31,7 @@ class Force:
         self.pair_coeffs = []
 
     def pair_coeff(self, args):
+        self.pair.ensure_allocated()
         self.pair.coeff(args)
         self.pair_coeffs.append(list(args))
 
@@ -48,9 +49,12 @@ class Force:
 class Pair:
     """Base for pair styles: per-type-pair tables validated once at ``pair_coeff``.
 
-    Subclasses fill tables in ``coeff`` and implement ``compute``; they report
-    ``centre_cutoff()`` (largest centre-centre distance at which two rods of
-    types i, j can interact) used for neighbor lists and ghosts.
+    Subclasses make their tables in ``allocate``, fill them in ``coeff`` and
+    implement ``compute``; they report ``centre_cutoff()`` (largest
+    centre-centre distance at which two rods of types i, j can interact) used
+    for neighbor lists and ghosts.  As in LAMMPS, ``pair_style`` may come
+    before the box exists: the tables are made at the first ``pair_coeff``
+    (or at the run), when the number of types is known.
     """
 
     needs_rotation_check = False
@@ -58,13 +62,23 @@ class Pair:
 
     def __init__(self, sim):
         self.sim = sim
-        nt = sim.atom.ntypes
-        if nt == 0:
-            raise DemError("Pair_style command before simulation box is defined")
-        self.ntypes = nt
-        self.setflag = np.zeros((nt + 1, nt + 1), bool)
+        self.ntypes = 0             # known once allocated
         self.eng_vdwl = 0.0
         self.virial = np.zeros(3)   # xx, yy, xy
+
+    def ensure_allocated(self):
+        """Make the per-type tables once the box (and so ntypes) exists."""
+        if self.ntypes:
+            return
+        nt = self.sim.atom.ntypes
+        if nt == 0:
+            raise DemError("Pair_coeff command before simulation box is defined")
+        self.ntypes = nt
+        self.setflag = np.zeros((nt + 1, nt + 1), bool)
+        self.allocate(nt + 1)
+
+    def allocate(self, n):
+        """Per-type tables of size ``n`` = ntypes + 1 (subclasses)."""
 
     def type_bounds(self, word):
         """LAMMPS type ranges: ``*``, ``n*``, ``*n``, ``m*n``, or a number."""

@@ -1,5 +1,7 @@
 """The run loop, in the step order of LAMMPS's src/verlet.cpp."""
 
+import time
+
 from mpi4py import MPI
 
 from .errors import DemError
@@ -14,6 +16,7 @@ def init(sim):
         raise DemError("Run command before simulation box is defined")
     pair = sim.force.pair
     if pair is not None:
+        pair.ensure_allocated()
         pair.init()
     sim.output.ensure_default_computes()
     sim.modify.init()
@@ -70,6 +73,7 @@ class Verlet:
         sim.output.setup()
         sim.timer.reset()
         update.run_start = MPI.Wtime()
+        update.run_cpu = time.process_time()
         update._last_cpu = (update.run_start, update.ntimestep)
         self.ndanger0 = sim.neighbor.ndanger
         self.ncalls0 = sim.neighbor.ncalls

@@ -32,6 +32,7 @@ read_data {data}
 pair_style line/lj 2.5
 pair_coeff * * 0.5 0.5 1.0 0.5 1.12
 fix 1 all nve/line
+fix 2 all nve
 thermo_style custom step pe press
 thermo 1
 run 1

@@ -75,7 +75,7 @@ class Modify:
         if len(args) < 3:
             raise DemError("Illegal fix command: expected ID group style")
         fid, group, style = args[:3]
-        self.sim.require_box("Fix")
+        self.sim.require_box(f"Fix {style}")
         self.sim.group.find(group)
         cls = lookup("fix", style)
         fix = cls(self.sim, fid, group, args[3:])
@@ -104,7 +104,6 @@ class Modify:
         if len(args) < 3:
             raise DemError("Illegal compute command: expected ID group style")
         cid, group, style = args[:3]
-        self.sim.require_box("Compute")
         if cid in self.computes:
             raise DemError(f"Reuse of compute ID {cid}")
         self.sim.group.find(group)

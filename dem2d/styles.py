@@ -3,7 +3,7 @@
 from . import commands  # noqa: F401
 from .compute import erotate_asphere, ke, nematic, pe, pressure, property_atom, reduce, temp  # noqa: F401
 from .dump import custom  # noqa: F401
-from .fix import enforce2d, nve_line  # noqa: F401
+from .fix import enforce2d, nve, nve_line  # noqa: F401
 from .pair import line_lj  # noqa: F401
 from .pair import line_gran  # noqa: F401
 from .fix import deform, gravity, langevin, viscous, wall_gran  # noqa: F401

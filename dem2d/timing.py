@@ -1,5 +1,7 @@
 """The end-of-run summary in LAMMPS's layout (Loop time, Performance, sections)."""
 
+import time
+
 import numpy as np
 from mpi4py import MPI
 
@@ -23,7 +25,10 @@ def run_summary(sim, ncalls0, ndanger0):
             per_day *= 1e9
         msg(f"Performance: {per_day:.3f} {unit}, {tps:.3f} timesteps/s, "
             f"{_kilo(natoms * tps)}atom-step/s")
-    msg(f"100.0% CPU use with {sim.nprocs} MPI tasks x 1 OpenMP threads\n")
+    # LAMMPS's figure: the ranks' mean process CPU time over the loop's wall time
+    cpu = world.allreduce(time.process_time() - update.run_cpu) / sim.nprocs
+    share = 100.0 * cpu / loop if loop > 0 else 0.0
+    msg(f"{share:.1f}% CPU use with {sim.nprocs} MPI tasks x 1 OpenMP threads\n")
     # section breakdown across ranks
     times = np.array([timer.total[s] for s in SECTIONS])
     other = max(loop - times[:-1].sum(), 0.0)

@@ -1,13 +1,30 @@
 """``velocity group create|set|zero|scale ...`` (LAMMPS semantics, 2D).
 
-``create`` draws per-rod values from a counter-based generator indexed by atom
-ID, so the result does not depend on the number of ranks (LAMMPS's own random
-streams cannot be reproduced; everything else matches).
+``create T seed`` draws LAMMPS's own numbers (its Park–Miller RanPark, see
+random_park.py), so a script follows LAMMPS's trajectory:
+
+* ``loop all`` (default): one stream from ``seed``, three draws (vx vy vz)
+  per atom ID 1..N in order, each rank keeping its own atoms' (IDs must be
+  1..N): the same on any number of ranks;
+* ``loop local``: each rank's stream from ``seed + rank`` after 100 warm-up
+  draws, three draws per owned group atom in local order: depends on the
+  decomposition, as in LAMMPS;
+* ``loop geom``: each atom's stream from a hash of ``seed`` and its
+  coordinates (x, y, z = 0): independent of ranks and of atom order.
+
+The draws are scaled by 1/sqrt(mass); then ``mom``/``rot`` zero the linear and
+angular momentum and the group temperature (or the ``temp`` compute's) is
+scaled to T.  ``dist gaussian`` uses LAMMPS's Gaussian.  ``bias yes`` and
+``rigid`` are refused (dem2d has no biased temperature compute or rigid fix).
 """
 
 import numpy as np
 
+from . import random_park
+from .args import Args
 from .errors import DemError
+
+WARMUP = 100      # draws LAMMPS discards in loop local
 
 
 def velocity_command(sim, args):
@@ -20,16 +37,13 @@ def velocity_command(sim, args):
     n = atom.nlocal
     sel = (atom.mask[:n] & groupbit) != 0
     if style == "create":
-        if len(args) < 4:
-            raise DemError("Illegal velocity create command: needs T and seed")
-        temp = _num(args[2], "temperature")
-        seed = int(_num(args[3], "seed"))
-        if temp < 0 or seed <= 0:
-            raise DemError("Illegal velocity create: T must be >= 0 and seed > 0")
-        opts = _options(args[4:], dict(dist="uniform", sum="no", mom="yes", rot="no",
-                                       temp=None, loop="all", units="box", bias="no",
-                                       rigid=None))
-        create(sim, sel, temp, seed, opts)
+        if atom.count_global() == 0:
+            raise DemError("Velocity command with no atoms existing")
+        a = Args(args[2:], "velocity create")
+        temp = a.number("temperature", lo=0.0)
+        seed = a.integer("seed", lo=1)
+        random_park.check_seed(seed)
+        create(sim, sel, temp, seed, _create_options(sim, a))
     elif style == "set":
         if len(args) < 5:
             raise DemError("Illegal velocity set command: needs vx vy vz")
@@ -80,33 +94,87 @@ def _options(words, defaults):
     for key in ("sum", "mom", "rot"):
         if key in opts and opts[key] not in ("yes", "no"):
             raise DemError(f"Illegal velocity {key} value {opts[key]}")
-    if opts.get("dist") not in (None, "uniform", "gaussian"):
-        raise DemError(f"Illegal velocity dist value {opts['dist']}")
+    return opts
+
+
+_CHOICES = {"dist": ("uniform", "gaussian"), "loop": ("all", "local", "geom"),
+            "units": ("box", "lattice")}
+
+
+def _create_options(sim, a):
+    """Keywords of ``velocity create``, LAMMPS's names, defaults and messages."""
+    opts = dict(dist="uniform", sum=False, mom=True, rot=False, temp=None,
+                loop="all", bias=False)
+    while a.more():
+        key = a.word("keyword")
+        if key in _CHOICES:
+            value = a.word(f"{key} value")
+            if value not in _CHOICES[key]:
+                raise DemError(f"Unknown velocity {key} argument: {value}")
+            opts[key] = value
+        elif key in ("sum", "mom", "rot", "bias"):
+            opts[key] = a.yes_no(key)
+        elif key == "temp":
+            cid = a.word("temperature compute ID")
+            if cid not in sim.modify.computes:
+                raise DemError(f"Could not find velocity temperature compute ID: {cid}")
+            opts["temp"] = cid
+        elif key == "rigid":
+            raise DemError("velocity rigid is not supported by dem2d (no rigid-body fix)")
+        else:
+            raise DemError(f"Unknown velocity keyword: {key}")
+    if opts["bias"]:
+        if opts["temp"] is None:
+            raise DemError("Cannot use velocity bias command without temp keyword")
+        raise DemError("velocity bias yes is not supported by dem2d")
     return opts
 
 
 def create(sim, sel, temp, seed, opts):
     atom = sim.atom
     n = atom.nlocal
-    maxtag = int(sim.world.allreduce(int(atom.tag[:n].max(initial=0)),
-                                     op=_max()))
-    rng = np.random.Generator(np.random.Philox(key=seed))
-    if opts["dist"] == "gaussian":
-        table = rng.standard_normal((maxtag + 1, 2))
+    gauss = opts["dist"] == "gaussian"
+    if opts["loop"] == "all":
+        draws = _loop_all(sim, seed, gauss)
+    elif opts["loop"] == "local":
+        count = int(sel.sum())
+        k0 = WARMUP + 1
+        s = seed + sim.me
+        random_park.check_seed(s)
+        vals = random_park.gaussians(s, k0, 3 * count) if gauss else \
+            random_park.uniforms(s, k0, 3 * count) - 0.5
+        draws = np.zeros((n, 3))
+        draws[sel] = vals.reshape(count, 3)
     else:
-        table = rng.random((maxtag + 1, 2)) - 0.5
-    vnew = table[atom.tag[:n]]
-    # LAMMPS scales by 1/sqrt(mass) so that every rod gets the same temperature
-    vnew /= np.sqrt(atom.rmass[:n])[:, None]
-    if opts["sum"] == "yes":
-        atom.v[:n][sel] += vnew[sel]
-    else:
-        atom.v[:n][sel] = vnew[sel]
-    if opts["mom"] == "yes":
+        coords = np.zeros((n, 3))
+        coords[:, :2] = atom.x[:n]
+        seeds = random_park.geom_seeds(seed, coords)
+        k0 = random_park.GEOM_WARMUP + 1
+        draws = random_park.gaussians_per_seed(seeds, k0, 3) if gauss else \
+            random_park.uniforms(seeds, k0, 3) - 0.5
+    vnew = draws[:, :2] * (1.0 / np.sqrt(atom.rmass[:n]))[:, None]
+    vhold = atom.v[:n][sel].copy() if opts["sum"] else None
+    atom.v[:n][sel] = vnew[sel]
+    if opts["mom"]:
         zero_momentum(sim, sel)
-    if opts["rot"] == "yes":
+    if opts["rot"]:
         zero_rotation(sim, sel)
     scale(sim, sel, temp, temp_id=opts["temp"])
+    if vhold is not None:
+        atom.v[:n][sel] += vhold
+
+
+def _loop_all(sim, seed, gauss):
+    """(nlocal, 3) draws of LAMMPS's loop all: the stream over IDs 1..N."""
+    atom = sim.atom
+    n = atom.nlocal
+    natoms = atom.count_global()
+    maxtag = int(sim.world.allreduce(int(atom.tag[:n].max(initial=0)), op=_max()))
+    if maxtag != natoms:
+        raise DemError("Atom IDs must be consecutive for velocity create loop all")
+    vals = random_park.gaussians(seed, 1, 3 * natoms) if gauss else \
+        random_park.uniforms(seed, 1, 3 * natoms) - 0.5
+    return vals.reshape(natoms, 3)[atom.tag[:n] - 1]
 
 
 def scale(sim, sel, temp, temp_id=None):

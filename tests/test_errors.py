@@ -57,7 +57,7 @@ CASES = {
     "timestep_not_number": (HEAD + "timestep abc\n", None, "Illegal timestep value", "in.bad:5"),
     "run_before_box": (HEAD + "run 10\n", None, "Run command before simulation box", "in.bad:5"),
     "run_not_integer": (PAIR + "run 1.5\n", GOOD_DATA, "expected an integer", "in.bad:8"),
-    "fix_before_box": (HEAD + "fix 1 all nve/line\n", None, "Fix command before simulation box", "in.bad:5"),
+    "fix_before_box": (HEAD + "fix 1 all nve/line\n", None, "Fix nve/line command before simulation box", "in.bad:5"),
     "missing_data_file": (HEAD + "read_data nowhere.data\n", None, "Cannot open file nowhere.data", "in.bad:5"),
     "missing_include": (HEAD + "include nowhere.in\n", None, "Cannot open input script nowhere.in", "in.bad:5"),
     "include_loop": ("include in.bad\n", None, "Include loop", "in.bad:1"),

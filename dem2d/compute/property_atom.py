@@ -1,7 +1,8 @@
 """``compute ID group property/atom name ...`` — per-atom attributes.
 
 Names: id type mol mass x y z vx vy vz fx fy fz omegaz tqz radius length theta
-end1x end1y end2x end2y.  Atoms outside the group get 0, as in LAMMPS.
+end1x end1y end1z end2x end2y end2z (0 for point particles, and z ends 0, as
+LAMMPS).  Atoms outside the group get 0, as in LAMMPS.
 """
 
 import numpy as np
@@ -12,7 +13,7 @@ from ..registry import register
 
 NAMES = ("id", "type", "mol", "mass", "x", "y", "z", "vx", "vy", "vz", "fx", "fy",
          "fz", "omegaz", "tqz", "radius", "length", "theta", "end1x", "end1y",
-         "end2x", "end2y")
+         "end1z", "end2x", "end2y", "end2z")
 
 
 @register("compute", "property/atom")

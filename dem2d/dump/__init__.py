@@ -5,7 +5,6 @@ from ..registry import lookup
 
 
 def dump_command(sim, args):
-    sim.require_box("Dump")
     if len(args) < 5:
         raise DemError("Illegal dump command: expected ID group style N file ...")
     did, group, style = args[:3]

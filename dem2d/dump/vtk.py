@@ -31,7 +31,7 @@ from ..registry import register
 from .custom import DumpCustom
 
 FIELDS = ("id", "type", "mol", "vx", "vy", "omegaz", "fx", "fy", "tqz", "length",
-          "theta", "end1x", "end1y", "end2x", "end2y")
+          "theta", "end1x", "end1y", "end2x", "end2y", "x", "y")
 CELL_FIELDS = ("id", "type", "mol", "vx", "vy", "omegaz", "fx", "fy", "tqz", "length",
                "theta")
 INT_CELL = ("id", "type", "mol")
@@ -68,6 +68,10 @@ class DumpRods(DumpCustom):
         points = np.zeros((2 * n, 3))
         points[0::2, 0], points[0::2, 1] = col["end1x"], col["end1y"]
         points[1::2, 0], points[1::2, 1] = col["end2x"], col["end2y"]
+        point = col["length"] == 0.0        # a point particle: both ends at its centre
+        for end in (0, 1):
+            points[end::2, 0][point] = col["x"][point]
+            points[end::2, 1][point] = col["y"][point]
         cells = {f: col[f].astype(np.int64) if f in INT_CELL else col[f]
                  for f in CELL_FIELDS}
         thick = type_thickness(self.sim)
@@ -121,6 +125,9 @@ class DumpVTK(DumpRods):
             remove_quietly(tmp)
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
+        except KeyboardInterrupt:       # Ctrl-C: no half-written frame left
+            remove_quietly(tmp)
+            raise
 
     def pvd_text(self):
         rows = "".join(f'    <DataSet timestep="{t!r}" group="" part="0" '

@@ -23,6 +23,22 @@ def wrap_angle(theta):
     return theta
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def kick(v, f, rmass, i, dtf):
+    """Half-kick of particle i's velocity (fix nve and nve/line)."""
+    dtfm = dtf / rmass[i]
+    v[i, 0] += dtfm * f[i, 0]
+    v[i, 1] += dtfm * f[i, 1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def kick_drift(x, v, f, rmass, i, dtv, dtf):
+    """Half-kick then drift of particle i's centre (fix nve and nve/line)."""
+    kick(v, f, rmass, i, dtf)
+    x[i, 0] += dtv * v[i, 0]
+    x[i, 1] += dtv * v[i, 1]
+
+
 @njit(cache=True, error_model="numpy")
 def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
                      groupbit, nlocal, dtv, dtf):
@@ -30,11 +46,7 @@ def nve_line_initial(x, v, omega, f, torque, rmass, line, blen, btheta, mask,
     dtfrotate = dtf / INERTIA
     for i in range(nlocal):
         if mask[i] & groupbit:
-            dtfm = dtf / rmass[i]
-            v[i, 0] += dtfm * f[i, 0]
-            v[i, 1] += dtfm * f[i, 1]
-            x[i, 0] += dtv * v[i, 0]
-            x[i, 1] += dtv * v[i, 1]
+            kick_drift(x, v, f, rmass, i, dtv, dtf)
             b = line[i]
             length = blen[b]
             dtirotate = dtfrotate / (length * length * rmass[i])
@@ -49,9 +61,7 @@ def nve_line_final(v, omega, f, torque, rmass, line, blen, mask, groupbit,
     dtfrotate = dtf / INERTIA
     for i in range(nlocal):
         if mask[i] & groupbit:
-            dtfm = dtf / rmass[i]
-            v[i, 0] += dtfm * f[i, 0]
-            v[i, 1] += dtfm * f[i, 1]
+            kick(v, f, rmass, i, dtf)
             length = blen[line[i]]
             dtirotate = dtfrotate / (length * length * rmass[i])
             omega[i] += dtirotate * torque[i]
@@ -67,3 +77,19 @@ def nonfinite_tag(f, torque, tag, n, none):
                 and math.isfinite(torque[i])) and tag[i] < best:
             best = tag[i]
     return best
+
+
+@njit(cache=True, error_model="numpy")
+def nve_initial(x, v, f, rmass, mask, groupbit, nlocal, dtv, dtf):
+    """LAMMPS fix nve, first half: half-kick v, drift x (no rotation)."""
+    for i in range(nlocal):
+        if mask[i] & groupbit:
+            kick_drift(x, v, f, rmass, i, dtv, dtf)
+
+
+@njit(cache=True, error_model="numpy")
+def nve_final(v, f, rmass, mask, groupbit, nlocal, dtf):
+    """LAMMPS fix nve, second half-kick of v."""
+    for i in range(nlocal):
+        if mask[i] & groupbit:
+            kick(v, f, rmass, i, dtf)

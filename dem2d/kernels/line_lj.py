@@ -3,7 +3,9 @@
 A rod of length l and type t is cut into n = int(l / subsize[t]) + 1
 sub-particles at offsets (-1/2 + (2m+1)/(2n)) l t_hat.  Two rods whose centres
 are closer than ``cut`` interact through every sub-particle pair closer than
-``cutsub`` (plain 12-6 LJ, no shift).  A point particle is one sub-particle.
+``cutsub`` (plain 12-6 LJ, no shift).  A point particle is one sub-particle;
+two point particles interact within the pair cutoff ``cut`` instead (LAMMPS's
+point-point branch), and a point feels no torque.
 
 LAMMPS loops over all n_i x n_j sub-particle pairs of every rod pair within
 the centre cutoff.  Here terms that cannot contribute are skipped, so the sum
@@ -117,7 +119,9 @@ def _make(nsub):
                 dyc = x[i, 1] - x[j, 1]
                 if dxc * dxc + dyc * dyc >= cutsq[ti, tj]:
                     continue
-                csq = cutsubsq[ti, tj]
+                # two point particles: plain LJ within the pair cutoff (LAMMPS)
+                point_j = line[j] < 0
+                csq = cutsq[ti, tj] if line[i] < 0 and point_j else cutsubsq[ti, tj]
                 j0 = dfirst[j]
                 nj = nsub if nsub else dnum[j]
                 sg = sigma[ti, tj]
@@ -168,7 +172,7 @@ def _make(nsub):
                     fxp += fxa
                     fyp += fya
                     tqi += ox[a] * fya - oy[a] * fxa
-                tqj = tqi + dxc * fyp - dyc * fxp
+                tqj = 0.0 if point_j else tqi + dxc * fyp - dyc * fxp
                 scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
                 if eflag:
                     tally_energy_virial(out, scale, e_pair, dxc, dyc, fxp, fyp)

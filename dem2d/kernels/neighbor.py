@@ -34,8 +34,9 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
     decomposition, which is where per-contact history lives.  With newton off
     every owned-ghost pair is kept (the ghost receives no force).
     When ``cutsegsq`` is non-zero for a type pair, the pair is also dropped if
-    the two segments (``ends``: x1 y1 x2 y2 per rod) are at least that far apart,
-    and, if ``segd2`` is not empty, their squared distance is kept per entry
+    the two segments (``ends``: x1 y1 x2 y2 per rod) are at least that far apart
+    (never for two point particles, half length 0: they are kept by the centre
+    cutoff alone), and, if ``segd2`` is not empty, their squared distance is kept per entry
     (0 where not computed).
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
@@ -70,7 +71,9 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
                         ok = dx * dx + dy * dy < cutneighsq[ti, tj] and \
                             not exclude_type[ti, tj]
                         d2 = 0.0
-                        if ok and cutsegsq[ti, tj] > 0.0:
+                        # two points (half length 0) are kept by the centre cutoff
+                        if ok and cutsegsq[ti, tj] > 0.0 and \
+                                (ends[i, 4] > 0.0 or ends[j, 4] > 0.0):
                             d2 = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2],
                                                ends[i, 3], ends[j, 0], ends[j, 1],
                                                ends[j, 2], ends[j, 3])

@@ -38,12 +38,13 @@ class PairLineGran(Pair):
         self.store = FixContactHistory.install(sim) if self.history else None
         if not self.history:
             FixContactHistory.uninstall(sim)
-        n = self.ntypes + 1
-        self.thickness = np.zeros(n)
         self.out = np.zeros(6)
         self.flags = np.zeros(3, np.int64)
         self.empty_disp = np.zeros((0, 2))
         self.empty_act = np.zeros(0, np.int8)
+
+    def allocate(self, n):
+        self.thickness = np.zeros(n)
 
     def coeff(self, args):
         if len(args) != 4:

@@ -14,6 +14,11 @@ from ..kernels import line_lj as kernel
 from ..registry import register
 
 
+def _max():
+    from mpi4py import MPI
+    return MPI.MAX
+
+
 @register("pair", "line/lj")
 class PairLineLJ(Pair):
     skips_far_pairs = True      # the neighbor list keeps segment distances
@@ -25,14 +30,15 @@ class PairLineLJ(Pair):
         self.cut_global = self.number(args[0], "pair_style line/lj cutoff")
         if self.cut_global <= 0:
             raise DemError("Illegal pair_style line/lj cutoff: must be > 0")
-        n = self.ntypes + 1
+        self.out = np.zeros(4)
+        self._counted = None     # neighbor build the sub-particle counts are for
+
+    def allocate(self, n):
         self.subsize = np.zeros(n)
         self.epsilon = np.zeros((n, n))
         self.sigma = np.zeros((n, n))
         self.cutsub = np.zeros((n, n))
         self.cut = np.zeros((n, n))
-        self.out = np.zeros(4)
-        self._counted = None     # neighbor build the sub-particle counts are for
 
     def coeff(self, args):
         if len(args) not in (7, 8):
@@ -41,10 +47,13 @@ class PairLineLJ(Pair):
         vals = [self.number(w, "pair_coeff") for w in args[2:]]
         size_i, size_j, eps, sig, cutsub = vals[:5]
         cut = vals[5] if len(vals) == 6 else self.cut_global
-        if size_i <= 0 or size_j <= 0:
-            raise DemError("Invalid sub-particle size in pair_coeff: must be > 0")
-        if sig <= 0 or cutsub <= 0 or cut <= 0 or eps < 0:
-            raise DemError("Invalid pair_coeff values: sigma and cutoffs must be > 0")
+        # size 0.0 is how LAMMPS scripts mark a point-particle type, and
+        # cutsub 0.0 turns off the sub-particle terms (points keep theirs)
+        if size_i < 0 or size_j < 0:
+            raise DemError("Invalid sub-particle size in pair_coeff: must be >= 0")
+        if sig <= 0 or cutsub < 0 or cut <= 0 or eps < 0:
+            raise DemError("Invalid pair_coeff values: sigma and cutoff must be > 0, "
+                           "cutsub >= 0")
         for i, j in self.type_pairs(args[0], args[1]):
             self.subsize[i] = size_i
             self.subsize[j] = size_j
@@ -57,9 +66,21 @@ class PairLineLJ(Pair):
 
     def init(self):
         self.check_coeffs()
+        self._check_line_sizes()
         self.cutsq = self.cut ** 2
         self.cutsubsq = self.cutsub ** 2
         self._choose_kernel()
+
+    def _check_line_sizes(self):
+        """A line needs a sub-particle size > 0 for its type (0.0 is for points)."""
+        atom = self.sim.atom
+        n = atom.nlocal
+        zero = self.subsize[atom.type[:n]] <= 0.0
+        bad = atom.type[:n][zero & (atom.line[:n] >= 0)]
+        worst = self.sim.world.allreduce(int(bad.min()) if len(bad) else 0, op=_max())
+        if worst:
+            raise DemError(f"Pair line/lj sub-particle size is 0.0 for atom type {worst}, "
+                           "which has line particles")
 
     def _choose_kernel(self):
         """The specialised kernel when every rod has the same number of

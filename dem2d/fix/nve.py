@@ -1,0 +1,37 @@
+"""``fix ID group nve`` — velocity-Verlet of centres only (LAMMPS's fix nve).
+
+Works on any particle, line or point: x and v are integrated with the
+particle's mass; a rod's angle and angular velocity are left alone (LAMMPS
+scripts use it for their point particles, and nve/line for the rods).
+"""
+
+from ..errors import DemError
+from ..kernels import integrate
+from ..modify import Fix
+from ..registry import register
+
+
+@register("fix", "nve")
+class FixNVE(Fix):
+    hooks = ("initial_integrate", "final_integrate")
+    time_integrate = True
+
+    def __init__(self, sim, fid, group, args):
+        super().__init__(sim, fid, group, args)
+        if args:
+            raise DemError("Illegal fix nve command: takes no arguments")
+
+    def init(self):
+        sim = self.sim
+        self.dtv = sim.update.dt
+        self.dtf = 0.5 * sim.update.dt * sim.ftm2v
+
+    def initial_integrate(self):
+        atom = self.sim.atom
+        integrate.nve_initial(atom.x, atom.v, atom.f, atom.rmass, atom.mask,
+                              self.groupbit, atom.nlocal, self.dtv, self.dtf)
+
+    def final_integrate(self):
+        atom = self.sim.atom
+        integrate.nve_final(atom.v, atom.f, atom.rmass, atom.mask, self.groupbit,
+                            atom.nlocal, self.dtf)
