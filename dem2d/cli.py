@@ -1,11 +1,18 @@
-"""Command line: ``dem2d [SCRIPT] [-in SCRIPT] [-var NAME V...] [-log F|none]
-[-screen F|none] [-echo MODE]``, as LAMMPS's ``lmp``.
+"""Command line: ``dem2d [SCRIPT] [-in SCRIPT|-] [-var NAME V...] [-log F|none]
+[-screen F|none] [-echo MODE] [-h] [-version]``, as LAMMPS's ``lmp``.
+
+No script named and standard input a pipe or file: the script is read from
+it (``dem2d < in.script``), as LAMMPS does; otherwise the default scene runs
+and writes a ParaView series.  Ctrl-C ends with status 130 after closing the
+output (dumps hold their complete frames, no temporary file is left).  The
+last line is LAMMPS's ``Total wall time: H:MM:SS``.
 
 Errors print one ``ERROR: ... (file:line)`` line and exit non-zero; a Python
 traceback appears only with ``DEM2D_DEBUG=1``.
 """
 
 import os
+import stat
 import sys
 import time
 import traceback
@@ -14,9 +21,38 @@ from .errors import DemError
 
 ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
-USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
-             [-screen FILE|none] [-echo none|screen|log|both] [-h]
-With no script, dem2d runs its default scene: 3000 frictional rods poured into a box."""
+USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT|-] [-var NAME VALUE ...] [-log FILE|none]
+             [-screen FILE|none] [-echo none|screen|log|both] [-h] [-version]
+The script is read from SCRIPT, from -in SCRIPT, or from standard input
+(dem2d < in.script, or -in -).  With none of these, dem2d runs its default
+scene: 3000 frictional rods poured into a box, written as a ParaView series."""
+
+INTERRUPTED = 130   # the shell's status for a run ended by Ctrl-C (128 + SIGINT)
+DEFAULT_VTK = "pour.vtu"   # the default scene's ParaView frames (pour.pvd indexes them)
+
+
+def _help_text():
+    """Usage, every registered style by kind, and where the examples are."""
+    from . import registry, styles  # noqa: F401  (registers every style)
+    out = [USAGE, "", "Styles and commands in this dem2d:"]
+    for kind, label in (("command", "Commands"), ("pair", "Pair styles"),
+                        ("fix", "Fix styles"), ("compute", "Compute styles"),
+                        ("dump", "Dump styles")):
+        names = registry.known(kind)
+        if kind == "command":
+            from .input import Input
+            names = sorted(set(names) | set(Input(None).builtin_names()))
+        out.append(f"* {label} ({len(names)}):")
+        for i in range(0, len(names), 6):
+            out.append("    " + "  ".join(f"{w:<14}" for w in names[i:i + 6]).rstrip())
+    out += ["", f"Example scripts: {examples_dir()}",
+            "  (run one with: dem2d -in <that folder>/in.pour)"]
+    return "\n".join(out)
+
+
+def examples_dir():
+    """The folder of the packaged example scripts and data files."""
+    return os.path.dirname(os.path.abspath(default_scene()[0]))
 
 
 def parse_args(argv):
@@ -27,7 +63,11 @@ def parse_args(argv):
     while i < len(argv):
         word = argv[i]
         if word in ("-h", "-help", "--help"):
-            print(USAGE)
+            print(_help_text())
+            sys.exit(0)
+        if word in ("-version", "--version"):
+            from . import __version__
+            print(f"dem2d {__version__}")
             sys.exit(0)
         if word in flags:
             if i + 1 >= len(argv):
@@ -69,19 +109,49 @@ def default_scene():
         return os.path.join(here, "..", "inputs", "in.pour"), []
 
 
+def _stdin_is_script(world):
+    """True when no script was named and standard input is a pipe or a file
+    (``dem2d < in.script``, ``cat in.script | dem2d``), as LAMMPS reads it."""
+    if world.Get_rank() == 0:
+        try:
+            mode = os.fstat(sys.stdin.fileno()).st_mode
+            piped = stat.S_ISFIFO(mode) or stat.S_ISREG(mode)
+        except (OSError, ValueError, AttributeError):
+            piped = False
+    else:
+        piped = None
+    return world.bcast(piped)
+
+
+def _read_stdin(world):
+    """The script's lines, read on rank 0 (mpirun gives stdin to rank 0 only)."""
+    return world.bcast(sys.stdin.read().splitlines() if world.Get_rank() == 0 else None)
+
+
+def _wall_time(sim, start):
+    """LAMMPS's last line: ``Total wall time: H:MM:SS``."""
+    from mpi4py import MPI
+    secs = int(MPI.Wtime() - start)
+    sim.message(f"Total wall time: {secs // 3600}:{secs // 60 % 60:02d}:{secs % 60:02d}")
+
+
 def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     sim = None
     try:
         from mpi4py import MPI
+        start = MPI.Wtime()
         world = MPI.COMM_WORLD
         opts = parse_args(argv)
         from . import styles  # noqa: F401  (registers every style)
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
-        if script is None:
+        default = script is None and not _stdin_is_script(world)
+        if default:
             script, extra_vars = default_scene()
+        elif script is None:
+            script = "-"
         screen = sys.stdout
         if opts["screen"] == "none":
             screen = None
@@ -91,9 +161,20 @@ def main(argv=None):
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
         sim.message(f"dem2d ({__version__})")
-        if not os.path.exists(script):
-            raise DemError(f"Cannot open input script {script}: No such file or directory")
-        sim.input.file(script)
+        if script == "-":
+            sim.input.file("stdin", _read_stdin(world))
+        else:
+            if not os.path.exists(script):
+                raise DemError(f"Cannot open input script {script}: No such file or directory")
+            if default:
+                sim.message(f"Default scene {script}: frames go to {DEFAULT_VTK[:-4]}_*.vtu")
+                sim.input.one(f"dump dem2d_default all vtk 500 {DEFAULT_VTK}")
+            sim.input.file(script)
+        if default:
+            pvd = os.path.abspath(DEFAULT_VTK[:-4] + ".pvd")
+            sim.message(f"ParaView series written: {pvd}\n"
+                        "  open it in ParaView (File > Open, then Play) to watch the pour")
+        _wall_time(sim, start)
         sim.close()
         return getattr(sim.input, "exit_status", 0) or 0
     except DemError as err:
@@ -101,7 +182,9 @@ def main(argv=None):
             traceback.print_exc()
         return _fail(sim, err.line(), getattr(err, "command", None), err.collective)
     except KeyboardInterrupt:
-        return _fail(sim, "ERROR: interrupted", None, False)
+        step = f" at step {sim.update.ntimestep}" if sim is not None else ""
+        return _fail(sim, f"ERROR: interrupted (Ctrl-C){step}; files written up to "
+                     "then are complete", None, None, status=INTERRUPTED)
     except Exception as exc:  # an internal error is still reported as one line
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
@@ -111,7 +194,7 @@ def main(argv=None):
                      None, None)
 
 
-def _fail(sim, line, command, collective):
+def _fail(sim, line, command, collective, status=1):
     """Print the error once and end every rank without hanging.
 
     A collective error (raised identically on all ranks) is printed by rank 0
@@ -143,11 +226,11 @@ def _fail(sim, line, command, collective):
             if time.monotonic() > deadline:
                 if not printed:
                     report()
-                world.Abort(1)
+                world.Abort(status)
             time.sleep(0.01)
     if sim is not None and sim.logfile is not None:
         sim.logfile.close()
-    return 1
+    return status
 
 
 def entry():

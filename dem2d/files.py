@@ -19,13 +19,13 @@ def remove_quietly(path):
 
 
 def write_atomic(path, text):
-    """Replace ``path`` by ``text``; on error the temporary file is removed
-    and the OSError raised."""
+    """Replace ``path`` by ``text``; on error (or an interrupt) the temporary
+    file is removed and the exception raised."""
     tmp = temporary_name(path)
     try:
         with open(tmp, "w") as fh:
             fh.write(text)
         os.replace(tmp, path)
-    except OSError:
+    except BaseException:        # an OSError, or Ctrl-C in the middle
         remove_quietly(tmp)
         raise

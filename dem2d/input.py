@@ -86,9 +86,9 @@ def _yes_no(command, key, value):
 class _ScriptFile:
     """One open script: its name as typed, its lines, and the next line to read."""
 
-    def __init__(self, name):
+    def __init__(self, name, lines=None):
         self.name = name
-        self.lines = _read_lines(name)
+        self.lines = _read_lines(name) if lines is None else lines
         self.pos = 0
 
     def next_command(self):
@@ -128,9 +128,13 @@ class Input:
         }
 
     # ---- public API ---------------------------------------------------------
-    def file(self, path):
-        """Run a whole script."""
-        self._run(_ScriptFile(path))
+    def builtin_names(self):
+        """The commands the reader runs itself (include, jump, print, ...)."""
+        return sorted(self._builtins)
+
+    def file(self, path, lines=None):
+        """Run a whole script (``lines``: its text already read, e.g. from stdin)."""
+        self._run(_ScriptFile(path, lines))
 
     def one(self, text):
         """Run one command line; errors point at the script command running it, if any."""
