@@ -1,9 +1,9 @@
 """Command line: ``dem2d [SCRIPT] [-in SCRIPT|-] [-var NAME V...] [-log F|none]
 [-screen F|none] [-echo MODE] [-h] [-version]``, as LAMMPS's ``lmp``.
 
-No script named and standard input a pipe or file: the script is read from
-it (``dem2d < in.script``), as LAMMPS does; otherwise the default scene runs
-and writes a ParaView series.  Ctrl-C ends with status 130 after closing the
+No script named and a script redirected or piped into standard input: it is
+read from there (``dem2d < in.script``), as LAMMPS does; otherwise the default
+scene runs and writes a ParaView series.  Ctrl-C ends with status 130 after closing the
 output (dumps hold their complete frames, no temporary file is left).  The
 last line is LAMMPS's ``Total wall time: H:MM:SS``.
 
@@ -12,6 +12,7 @@ traceback appears only with ``DEM2D_DEBUG=1``.
 """
 
 import os
+import select
 import stat
 import sys
 import time
@@ -106,25 +107,42 @@ def default_scene():
         return str(files("dem2d.inputs") / "in.pour"), []
     except ModuleNotFoundError:       # a source checkout: inputs/ beside dem2d/
         here = os.path.dirname(os.path.abspath(__file__))
-        return os.path.join(here, "..", "inputs", "in.pour"), []
+        return os.path.normpath(os.path.join(here, "..", "inputs", "in.pour")), []
 
 
-def _stdin_is_script(world):
-    """True when no script was named and standard input is a pipe or a file
-    (``dem2d < in.script``, ``cat in.script | dem2d``), as LAMMPS reads it."""
-    if world.Get_rank() == 0:
-        try:
-            mode = os.fstat(sys.stdin.fileno()).st_mode
-            piped = stat.S_ISFIFO(mode) or stat.S_ISREG(mode)
-        except (OSError, ValueError, AttributeError):
-            piped = False
-    else:
-        piped = None
-    return world.bcast(piped)
+STDIN_WAIT = 1.0   # seconds a pipe on stdin may take to deliver a script
+
+
+def _piped_script():
+    """Lines of a script redirected or piped into standard input, or None.
+
+    A pipe counts only if input (not just end of file) arrives within
+    STDIN_WAIT: mpirun gives rank 0 a pipe even when the user's stdin is a
+    terminal or /dev/null, and ``mpirun -np 2 dem2d`` must run the default
+    scene, not wait for typing.
+    """
+    try:
+        fd = sys.stdin.fileno()
+        mode = os.fstat(fd).st_mode
+    except (OSError, ValueError, AttributeError):
+        return None
+    if stat.S_ISFIFO(mode):
+        ready, _, _ = select.select([fd], [], [], STDIN_WAIT)
+        if not ready:
+            return None
+    elif not stat.S_ISREG(mode):
+        return None
+    text = sys.stdin.read()
+    return text.splitlines() if text.strip() else None
+
+
+def _stdin_script(world):
+    """The piped script's lines (read on rank 0, mpirun's stdin rank), or None."""
+    return world.bcast(_piped_script() if world.Get_rank() == 0 else None)
 
 
 def _read_stdin(world):
-    """The script's lines, read on rank 0 (mpirun gives stdin to rank 0 only)."""
+    """``-in -``: the script's lines from stdin, read on rank 0 and broadcast."""
     return world.bcast(sys.stdin.read().splitlines() if world.Get_rank() == 0 else None)
 
 
@@ -147,11 +165,15 @@ def main(argv=None):
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
-        default = script is None and not _stdin_is_script(world)
+        lines = None
+        if script is None:
+            lines = _stdin_script(world)
+            script = None if lines is None else "-"
+        elif script == "-":
+            lines = _read_stdin(world)
+        default = script is None
         if default:
             script, extra_vars = default_scene()
-        elif script is None:
-            script = "-"
         screen = sys.stdout
         if opts["screen"] == "none":
             screen = None
@@ -162,7 +184,7 @@ def main(argv=None):
         from . import __version__
         sim.message(f"dem2d ({__version__})")
         if script == "-":
-            sim.input.file("stdin", _read_stdin(world))
+            sim.input.file("stdin", lines)
         else:
             if not os.path.exists(script):
                 raise DemError(f"Cannot open input script {script}: No such file or directory")

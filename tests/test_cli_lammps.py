@@ -149,11 +149,14 @@ def test_ctrl_c_exits_130_with_complete_output(work):
     assert not [f for f in os.listdir(work) if ".tmp" in f]
 
 
-def test_default_scene_writes_a_paraview_series(tmp_path):
-    """``dem2d`` with no script (and no piped input) pours rods and says where
-    its ParaView series is; the series indexes one frame per 500 steps."""
+@pytest.mark.parametrize("nprocs", RANKS)
+def test_default_scene_writes_a_paraview_series(tmp_path, nprocs):
+    """``dem2d`` with no script (and no piped input: under mpirun rank 0's
+    stdin is a pipe with nothing in it) pours rods and says where its
+    ParaView series is; the series indexes one frame per 500 steps."""
     meshio = pytest.importorskip("meshio")
-    proc = dem2d(["-var", "n", "60", "-log", "none"], tmp_path, timeout=1200)
+    proc = dem2d(["-var", "n", "60", "-log", "none"], tmp_path, nprocs=nprocs,
+                 timeout=1200)
     assert proc.returncode == 0, proc.stderr
     where = re.search(r"^ParaView series written: (\S+)$", proc.stdout, re.MULTILINE).group(1)
     assert where == str(tmp_path / "pour.pvd") and os.path.isfile(where)
