@@ -14,7 +14,9 @@ from scenes import ROOT, run_dem2d
 pytestmark = pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
 
 # a hot rod gas that starts in the bottom third of a periodic box, so the
-# balanced cuts sit low at first and move up as the gas spreads
+# balanced cuts sit low at first and move up as the gas spreads (seed 7: with
+# LAMMPS's loop geom velocities the gas spreads far enough in the checked 200
+# steps for the cuts to move in at least 5 of the 10 blocks)
 SCENE = """units lj
 dimension 2
 atom_style line
@@ -26,7 +28,7 @@ region low block 0 60 0 20 -0.5 0.5
 create_lines 150 type 1 length 3.0 thickness 1.0 density 1.0 region low seed 7
 pair_style line/lj 4.5
 pair_coeff * * 1.0 1.0 1.0 1.0 2.5
-velocity all create 10.0 5 loop geom
+velocity all create 10.0 7 loop geom
 neighbor 0.5 bin
 neigh_modify delay 0 every 1 check yes
 fix 1 all nve/line
