@@ -241,3 +241,8 @@ def test_refused_by_name_where_dem2d_cannot(work):
         proc = run_dem2d(head + f"velocity all create 1.0 5 {words}\n", str(work),
                          check=False, input_name="in.refuse")
         assert proc.returncode != 0 and f"velocity {name}" in proc.stderr, proc.stderr
+    # size 0.0 marks a point type; on a type with lines it has no meaning
+    # (LAMMPS divides by it), so it is refused at the run
+    proc = run_dem2d(head + "pair_style line/lj 2.5\npair_coeff * * 0.0 0.0 1.0 1.0 2.5\n"
+                     "fix 1 all nve\nrun 0\n", str(work), check=False, input_name="in.size0")
+    assert proc.returncode != 0 and "size is 0.0 for atom type 1" in proc.stderr, proc.stderr
