@@ -118,6 +118,9 @@ def _create_options(sim, a):
             cid = a.word("temperature compute ID")
             if cid not in sim.modify.computes:
                 raise DemError(f"Could not find velocity temperature compute ID: {cid}")
+            if not hasattr(sim.modify.computes[cid], "dof_compute"):
+                raise DemError(f"Velocity temperature compute {cid} does not compute "
+                               "temperature")
             opts["temp"] = cid
         elif key == "rigid":
             raise DemError("velocity rigid is not supported by dem2d (no rigid-body fix)")

@@ -202,6 +202,9 @@ ERRORS = {
                           "Cannot use velocity bias command without temp keyword"),
     "no_temp_compute": ("read_data data.mixed\nvelocity all create 1.0 5 temp nosuch\n",
                         "Could not find velocity temperature compute ID: nosuch"),
+    "temp_not_a_temperature": ("read_data data.mixed\ncompute k all ke\n"
+                               "velocity all create 1.0 5 temp k\n",
+                               "Velocity temperature compute k does not compute temperature"),
     "ids_not_consecutive": ("read_data data.gap\nvelocity all create 1.0 5\n",
                             "Atom IDs must be consecutive for velocity create loop all"),
     "nve_line_on_points": ("read_data data.mixed\nfix 1 all nve/line\nrun 0\n",
