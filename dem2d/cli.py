@@ -1,12 +1,20 @@
-"""Command line: ``dem2d [SCRIPT] [-in SCRIPT] [-var NAME V...] [-log F|none]
-[-screen F|none] [-echo MODE]``, as LAMMPS's ``lmp``.
+"""Command line: ``dem2d [SCRIPT] [-in SCRIPT|-] [-var NAME V...] [-log F|none]
+[-screen F|none] [-echo MODE] [-h] [-version]``, as LAMMPS's ``lmp``.
+
+No script named and a script redirected or piped into standard input: it is
+read from there (``dem2d < in.script``), as LAMMPS does; otherwise the default
+scene runs and writes a ParaView series.  Ctrl-C ends with status 130 after closing the
+output (dumps hold their complete frames, no temporary file is left).  The
+last line is LAMMPS's ``Total wall time: H:MM:SS``.
 
 Errors print one ``ERROR: ... (file:line)`` line and exit non-zero; a Python
 traceback appears only with ``DEM2D_DEBUG=1``.
 """
 
 import os
+import select
 import signal
+import stat
 import sys
 import time
 import traceback
@@ -16,11 +24,40 @@ from .errors import DemError
 
 ABORT_WAIT = 3.0   # seconds to wait for the other ranks before aborting
 
-USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT] [-var NAME VALUE ...] [-log FILE|none]
-             [-screen FILE|none] [-echo none|screen|log|both] [-h]
--var takes values up to the next option; without a script name the script is
-read from standard input, as lmp does.  With no arguments at all on a terminal,
-dem2d runs its default scene: 3000 frictional rods poured into a box."""
+USAGE = """usage: dem2d [SCRIPT] [-in SCRIPT|-] [-var NAME VALUE ...] [-log FILE|none]
+             [-screen FILE|none] [-echo none|screen|log|both] [-h] [-version]
+The script is read from SCRIPT, from -in SCRIPT, or from standard input
+(dem2d < in.script, or -in -; -var takes values up to the next option, so
+`dem2d -var n 10 < in.x` reads in.x from standard input, as lmp does).  With
+no arguments and nothing on standard input, dem2d runs its default scene:
+3000 frictional rods poured into a box, written as a ParaView series."""
+
+INTERRUPTED = 130   # the shell's status for a run ended by Ctrl-C (128 + SIGINT)
+DEFAULT_VTK = "pour.vtu"   # the default scene's ParaView frames (pour.pvd indexes them)
+
+
+def _help_text():
+    """Usage, every registered style by kind, and where the examples are."""
+    from . import registry, styles  # noqa: F401  (registers every style)
+    out = [USAGE, "", "Styles and commands in this dem2d:"]
+    for kind, label in (("command", "Commands"), ("pair", "Pair styles"),
+                        ("fix", "Fix styles"), ("compute", "Compute styles"),
+                        ("dump", "Dump styles")):
+        names = registry.known(kind)
+        if kind == "command":
+            from .input import Input
+            names = sorted(set(names) | set(Input(None).builtin_names()))
+        out.append(f"* {label} ({len(names)}):")
+        for i in range(0, len(names), 6):
+            out.append("    " + "  ".join(f"{w:<14}" for w in names[i:i + 6]).rstrip())
+    out += ["", f"Example scripts: {examples_dir()}",
+            "  (run one with: dem2d -in <that folder>/in.pour)"]
+    return "\n".join(out)
+
+
+def examples_dir():
+    """The folder of the packaged example scripts and data files."""
+    return os.path.dirname(os.path.abspath(default_scene()[0]))
 
 
 def parse_args(argv):
@@ -31,7 +68,11 @@ def parse_args(argv):
     while i < len(argv):
         word = argv[i]
         if word in ("-h", "-help", "--help"):
-            print(USAGE)
+            print(_help_text())
+            sys.exit(0)
+        if word in ("-version", "--version"):
+            from . import __version__
+            print(f"dem2d {__version__}")
             sys.exit(0)
         if word in flags:
             if i + 1 >= len(argv):
@@ -77,7 +118,45 @@ def default_scene():
         return str(files("dem2d.inputs") / "in.pour"), []
     except ModuleNotFoundError:       # a source checkout: inputs/ beside dem2d/
         here = os.path.dirname(os.path.abspath(__file__))
-        return os.path.join(here, "..", "inputs", "in.pour"), []
+        return os.path.normpath(os.path.join(here, "..", "inputs", "in.pour")), []
+
+
+STDIN_WAIT = 1.0   # seconds a pipe on stdin may take to deliver a script
+
+
+def _piped_script():
+    """The bytes of a script redirected or piped into standard input, or None.
+
+    A pipe counts only if input (not just end of file) arrives within
+    STDIN_WAIT: mpirun gives rank 0 a pipe even when the user's stdin is a
+    terminal or /dev/null, and ``mpirun -np 2 dem2d`` must run the default
+    scene, not wait for typing.
+    """
+    try:
+        fd = sys.stdin.fileno()
+        mode = os.fstat(fd).st_mode
+    except (OSError, ValueError, AttributeError):
+        return None
+    if stat.S_ISFIFO(mode):
+        ready, _, _ = select.select([fd], [], [], STDIN_WAIT)
+        if not ready:
+            return None
+    elif not stat.S_ISREG(mode):
+        return None
+    data = sys.stdin.buffer.read()
+    return data if data.strip() else None
+
+
+def _stdin_script(world):
+    """The piped script's bytes (read on rank 0, mpirun's stdin rank), or None."""
+    return world.bcast(_piped_script() if world.Get_rank() == 0 else None)
+
+
+def _wall_time(sim, start):
+    """LAMMPS's last line: ``Total wall time: H:MM:SS``."""
+    from mpi4py import MPI
+    secs = int(MPI.Wtime() - start)
+    sim.message(f"Total wall time: {secs // 3600}:{secs // 60 % 60:02d}:{secs % 60:02d}")
 
 
 class Terminated(KeyboardInterrupt):
@@ -109,6 +188,7 @@ def _main(argv):
     sim = None
     try:
         from mpi4py import MPI
+        start = MPI.Wtime()
         world = MPI.COMM_WORLD
         opts = parse_args(argv)
         from . import styles  # noqa: F401  (registers every style)
@@ -116,10 +196,15 @@ def _main(argv):
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
-        if script is None and not argv and _isatty(sys.stdin):
+        data = None
+        if script == "-" or (script is None and argv):
+            script = STDIN              # as lmp: the script comes on standard input
+        elif script is None:
+            data = _stdin_script(world)
+            script = STDIN if data is not None else None
+        default = script is None
+        if default:
             script, extra_vars = default_scene()
-        elif script is None:          # as lmp: the script comes on standard input
-            script = STDIN
         screen, err = sys.stdout, None
         if opts["screen"] == "none":
             screen = None
@@ -135,9 +220,20 @@ def _main(argv):
                          echo=opts["echo"], cli_vars=opts["vars"] + extra_vars)
         from . import __version__
         sim.message(f"dem2d ({__version__})")
-        if script != STDIN and not os.path.exists(script):
-            raise DemError(f"Cannot open input script {script}: No such file or directory")
-        sim.input.file(script)
+        if script == STDIN:
+            sim.input.file(STDIN, data)
+        else:
+            if not os.path.exists(script):
+                raise DemError(f"Cannot open input script {script}: No such file or directory")
+            if default:
+                sim.message(f"Default scene {script}: frames go to {DEFAULT_VTK[:-4]}_*.vtu")
+                sim.input.one(f"dump dem2d_default all vtk 500 {DEFAULT_VTK}")
+            sim.input.file(script)
+        if default:
+            pvd = os.path.abspath(DEFAULT_VTK[:-4] + ".pvd")
+            sim.message(f"ParaView series written: {pvd}\n"
+                        "  open it in ParaView (File > Open, then Play) to watch the pour")
+        _wall_time(sim, start)
         sim.close()
         return getattr(sim.input, "exit_status", 0) or 0
     except DemError as err:
@@ -147,10 +243,13 @@ def _main(argv):
     except KeyboardInterrupt as exc:
         from .files import remove_pending
         remove_pending()
-        what = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
+        step = f" at step {sim.update.ntimestep}" if sim is not None else ""
         where = getattr(exc, "where", None)
         loc = f" ({where[0]}:{where[1]})" if where else ""
-        return _fail(sim, f"ERROR: {what}{loc}", None, None)
+        if isinstance(exc, Terminated):
+            return _fail(sim, f"ERROR: terminated (SIGTERM){step}{loc}", None, None)
+        return _fail(sim, f"ERROR: interrupted (Ctrl-C){step}; files written up to "
+                     f"then are complete{loc}", None, None, status=INTERRUPTED)
     except Exception as exc:  # an internal error is still reported as one line
         if os.environ.get("DEM2D_DEBUG") == "1":
             traceback.print_exc()
@@ -160,7 +259,7 @@ def _main(argv):
                      None, None)
 
 
-def _fail(sim, line, command, collective):
+def _fail(sim, line, command, collective, status=1):
     """Print the error once and end every rank without hanging.
 
     A collective error (raised identically on all ranks) is printed by rank 0
@@ -204,11 +303,11 @@ def _fail(sim, line, command, collective):
             if time.monotonic() > deadline:
                 if not printed:
                     report()
-                world.Abort(1)
+                world.Abort(status)
             time.sleep(0.01)
     if sim is not None:
         sim.close_stream("logfile")
-    return 1
+    return status
 
 
 def entry():

@@ -74,13 +74,18 @@ def split_words(line):
 STDIN = "<stdin>"     # the script name when it is read from standard input
 
 
-def _read_lines(path, world=None):
-    """Lines of a script (``STDIN``: read by rank 0 of ``world`` and sent to
-    all).  A leading UTF-8 byte-order mark is dropped (LAMMPS runs such
-    scripts); bytes that are not UTF-8 text are one error naming the line."""
+def read_stdin(world=None):
+    """The bytes of standard input, read by rank 0 of ``world`` and sent to all."""
+    data = sys.stdin.buffer.read() if world is None or world.Get_rank() == 0 else None
+    return data if world is None else world.bcast(data)
+
+
+def _read_lines(path, world=None, data=None):
+    """Lines of a script (``STDIN``: ``data``, else read by rank 0 of ``world``
+    and sent to all).  A leading UTF-8 byte-order mark is dropped (LAMMPS runs
+    such scripts); bytes that are not UTF-8 text are one error naming the line."""
     if path == STDIN:
-        data = sys.stdin.buffer.read() if world is None or world.Get_rank() == 0 else None
-        data = data if world is None else world.bcast(data)
+        data = read_stdin(world) if data is None else data
     else:
         try:
             with open(path, "rb") as f:
@@ -106,9 +111,9 @@ def _yes_no(command, key, value):
 class _ScriptFile:
     """One open script: its name as typed, its lines, and the next line to read."""
 
-    def __init__(self, name, world=None, lines=None):
+    def __init__(self, name, world=None, lines=None, data=None):
         self.name = name
-        self.lines = _read_lines(name, world) if lines is None else lines
+        self.lines = _read_lines(name, world, data) if lines is None else lines
         self.pos = 0
 
     def next_command(self):
@@ -148,9 +153,14 @@ class Input:
         }
 
     # ---- public API ---------------------------------------------------------
-    def file(self, path):
-        """Run a whole script (``STDIN``: standard input, read by rank 0)."""
-        self._run(_ScriptFile(path, self.sim.world))
+    def builtin_names(self):
+        """The commands the reader runs itself (include, jump, print, ...)."""
+        return sorted(self._builtins)
+
+    def file(self, path, data=None):
+        """Run a whole script (``STDIN``: standard input read by rank 0, or
+        ``data``, its bytes already read)."""
+        self._run(_ScriptFile(path, self.sim.world, data=data))
 
     def string(self, text, name="<string>"):
         """Run several commands given as one text, read as a script file is
