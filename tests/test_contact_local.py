@@ -316,10 +316,15 @@ run 0 post no
     assert col["fn"].min() > 0                         # every contact pushes
     ratio = np.abs(col["ft"]) / (0.5 * col["fn"])      # |ft| / (xmu fn)
     assert ratio.max() <= 1 + 1e-12
-    # a few springs stay at the Coulomb limit at rest (fully mobilised
-    # contacts: a pair at the limit is flagged); while landing many slide
+    # while landing many slide, and a pair at the Coulomb limit is flagged;
+    # at rest few slide (with the spring slipping on its own at the limit,
+    # issue 17, this pile comes to rest with none fully mobilised)
     slide = col["slide"] == 1
-    assert (ratio > 1 - 1e-9).any() and np.all(slide[ratio > 1 - 1e-9])
+    lcol = {w: landing[:, k] for k, w in enumerate(ALL)}
+    lratio = np.abs(lcol["ft"]) / (0.5 * lcol["fn"])
+    at_limit = np.abs(lratio - 1) < 1e-9
+    assert at_limit.sum() > 10 and np.all(lcol["slide"][at_limit] == 1)
+    assert np.all(slide[ratio > 1 - 1e-9])
     sliding_landing = landing[:, ALL.index("slide")].mean()
     assert slide.mean() < 0.05 and sliding_landing > 0.2
     weight = 10.0 * 3.0 * 70                           # g m N

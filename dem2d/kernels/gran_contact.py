@@ -32,7 +32,11 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     velocity minus the other's at the contact point; fel >= 0 is the elastic
     normal force of this contact.  (sx, sy) is the tangential spring
     displacement (``history``: Cundall-Strack spring; otherwise the
-    tangential force is pure damping capped by Coulomb).  Returns (fdamp, ftx, fty, sx, sy): the
+    tangential force is pure damping capped by Coulomb).  The spring slips by
+    itself at the Coulomb limit and the spring-plus-damping force is capped
+    again: in 2D the tangent is one line, so while the spring resists the
+    slip the capped force does at least the work the spring stores (passive),
+    and friction opposes a sliding contact's slip.  Returns (fdamp, ftx, fty, sx, sy): the
     normal damping force (along n), the tangential force, and the updated
     displacement (unchanged unless ``update``).
     """
@@ -79,22 +83,26 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     if update:
         rx += vtx * dt
         ry += vty * dt
-    ftx = -poly * (kt * rx + gt * vtx)
-    fty = -poly * (kt * ry + gt * vty)
-    fs = math.sqrt(ftx * ftx + fty * fty)
+    # the spring alone slips at the Coulomb limit (return mapping onto
+    # |poly kt s| = fmax): it never holds more than the limit, whatever the
+    # damping coefficient does from one step to the next
+    fsx = -poly * kt * rx
+    fsy = -poly * kt * ry
+    fs = math.sqrt(fsx * fsx + fsy * fsy)
     if fs > fmax:
-        if rx != 0.0 or ry != 0.0:
-            scale = fmax / fs
-            if update and kt > 0.0:
-                cx = gt * vtx / kt
-                cy = gt * vty / kt
-                rx = scale * (rx + cx) - cx
-                ry = scale * (ry + cy) - cy
-            ftx *= scale
-            fty *= scale
-        else:
-            ftx = 0.0
-            fty = 0.0
+        scale = fmax / fs
+        fsx *= scale
+        fsy *= scale
+        if update:
+            rx *= scale
+            ry *= scale
+    # spring plus damping, capped as a whole
+    ftx = fsx - poly * gt * vtx
+    fty = fsy - poly * gt * vty
+    ft = math.sqrt(ftx * ftx + fty * fty)
+    if ft > fmax:
+        ftx *= fmax / ft
+        fty *= fmax / ft
     if update:
         return fdamp, ftx, fty, rx, ry
     return fdamp, ftx, fty, sx, sy
