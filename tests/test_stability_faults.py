@@ -38,6 +38,33 @@ def test_parallel_rods_closing_too_fast_stop_instead_of_tunnelling(tmp_path):
         scene.run(200)
 
 
+@pytest.mark.parametrize("jump", [1.5, 2.6])
+def test_parallel_rods_passing_through_in_one_step_stop(tmp_path, jump):
+    """Side on, 0.05 clear of contact, closing by ``jump`` contact distances in
+    the first step: they end 0.45 deep on the wrong side (no deeper than 3/4,
+    not crossing) or out of reach beyond each other; the swept test sees it."""
+    dt = TC / 50
+    v = 0.5 * jump / dt
+    data = rods_data(tmp_path / "d", (0, 40, 0, 40), [(20, 20.0), (20, 21.05)], 0.0,
+                     5.0, v=[(0, v), (0, -v)])
+    scene = Scene(data, GRAN.format(dt=dt), boundary="p p p")
+    with pytest.raises(DemError, match=r"Crossing rods at step 1: 1 pair.*passed that "
+                                       r"close during the step, first rods 1 and 2"):
+        scene.run(10)
+
+
+def test_wall_jumping_past_a_rod_stops_with_an_error(tmp_path):
+    """A v_ wall that moves through a rod's end disc within one step leaves the
+    end past its plane: an error, never a rod silently outside the wall."""
+    data = rods_data(tmp_path / "d", (0, 40, 0, 40), [(20, 21.0)], 0.0, 5.0)
+    body = GRAN.format(dt=TC / 50) + "variable yw equal 20.0+1.2*step\n" + \
+        "fix 2 all wall/gran hooke 1.0e4 NULL 0.0 NULL 0.0 0 yplane v_yw NULL\n"
+    scene = Scene(data, body)
+    with pytest.raises(DemError, match="Rod 1 has an end past the plane of wall 2 at "
+                                       "step 1"):
+        scene.run(10)
+
+
 def test_parallel_rods_at_moderate_speed_bounce(tmp_path):
     data = rods_data(tmp_path / "d", (0, 40, 0, 40), [(20, 18.5), (20, 21.5)], 0.0,
                      5.0, v=[(0, 2), (0, -2)])

@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
+from .sweep import DEEP, passed_through, step_motion
 from .tally import apply_pair, tally_energy_virial
 
 
@@ -127,9 +128,6 @@ def _ends(ends, i, out):
     return ends[i, 4]
 
 
-DEEP = 0.25   # vertex-segment distance below DEEP * contact distance: tunnelling
-
-
 @njit(cache=True, error_model="numpy")
 def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
@@ -140,8 +138,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag),
     out[4] = number of touching vertex-segment terms, out[5] = the largest
     overlap as a fraction of the contact distance;
-    flags[0] = number of crossing pairs (touching segments, or overlapping by
-    more than 3/4 of the contact distance: rods passing through each other),
+    flags[0] = number of crossing pairs (touching segments, overlapping by
+    more than 3/4 of the contact distance, or, with ``update``, closer than
+    that at some instant of the step (kernels/sweep.py): rods passing
+    through each other),
     flags[1:3] = the tags of the first one (its forces are skipped; the
     caller stops the run).
     """
@@ -169,13 +169,22 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             dyc = yi - yj
             hj = ends[j, 4]
             reach = rsum + hi + hj
-            if dxc * dxc + dyc * dyc >= reach * reach:
+            # a pair moving by DEEP R or more in the step may have passed
+            # through the overlap zone unseen (parallel rods side on)
+            swept = False
+            if update:
+                motion = step_motion(v, omega, i, j, hi, hj, dt)
+                if motion >= DEEP * rsum:
+                    _ends(ends, j, b)
+                    swept = passed_through(x, v, omega, i, j, a, b, motion,
+                                           DEEP * rsum, dt)
+            if not swept and dxc * dxc + dyc * dyc >= reach * reach:
                 if history:
                     for k in range(4):
                         hact[4 * jj + k] = 0
                 continue
             _ends(ends, j, b)
-            crossed = _crossing(a, b)
+            crossed = swept or _crossing(a, b)
             rsq, meff, sqrt_reff = pair_constants(ri, rj, mi, rmass[j])
             fxp = 0.0
             fyp = 0.0

@@ -21,6 +21,7 @@ from ..force import Pair
 from ..granular import GranModel, report_contact_time
 from ..kernels import line_gran as kernel
 from ..kernels.geometry import rod_ends
+from ..kernels.sweep import fast_rods, sweep_fast
 from ..registry import register
 
 
@@ -86,6 +87,7 @@ class PairLineGran(Pair):
             if hasattr(fix, "max_insert_length"):
                 self.maxlen = max(self.maxlen, fix.max_insert_length())
         self.rsum = self.rad[:, None] + self.rad[None, :]
+        self.rmin = float(self.rsum[1:, 1:].min())
         self.coef = self.model.coef
         self.mflag = np.int64(self.model.model)
         self._report_contact_time()
@@ -169,10 +171,18 @@ class PairLineGran(Pair):
                        bool(sim.force.newton_pair), self.rad, self.mflag, self.coef,
                        bool(self.history), bool(update), float(sim.update.dt),
                        hdisp, hact, bool(eflag), self.out, self.flags)
+        if update and not self.flags[0]:
+            dt = float(sim.update.dt)
+            fast = fast_rods(atom.v, atom.omega, ends, atom.nall, dt,
+                             0.5 * (self.rmin + nb.skin))
+            if len(fast):
+                sweep_fast(atom.x, atom.v, atom.omega, ends, atom.type, self.rad,
+                           atom.tag, atom.nlocal, atom.nall, fast, dt, self.flags)
         if self.flags[0]:
             raise DemError(f"Crossing rods at step {sim.update.ntimestep}: "
-                           f"{int(self.flags[0])} pair(s) of segments intersect or "
-                           "overlap by more than 3/4 of the contact distance, "
+                           f"{int(self.flags[0])} pair(s) of segments intersect, "
+                           "overlap by more than 3/4 of the contact distance or "
+                           "passed that close during the step, "
                            f"first rods {int(self.flags[1])} and {int(self.flags[2])} "
                            "(rods tunnelled through each other: reduce the timestep "
                            "or raise Kn)", collective=False)
