@@ -80,14 +80,19 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     if r > 0.0:
         rx *= s0 / r
         ry *= s0 / r
+    # stored: w = sqrt(poly) xi, so the spring energy is kt |w|^2 / 2 at any
+    # overlap and the force -kt poly xi = -kt sqrt(poly) w (a Hertz contact
+    # growing or shrinking rescales xi by sqrt(poly_old / poly_new): it
+    # neither creates nor destroys spring energy); hooke: poly = 1, w = xi
+    root = math.sqrt(poly)
     if update:
-        rx += vtx * dt
-        ry += vty * dt
+        rx += root * vtx * dt
+        ry += root * vty * dt
     # the spring alone slips at the Coulomb limit (return mapping onto
-    # |poly kt s| = fmax): it never holds more than the limit, whatever the
+    # |kt sqrt(poly) w| = fmax): it never holds more than the limit, whatever the
     # damping coefficient does from one step to the next
-    fsx = -poly * kt * rx
-    fsy = -poly * kt * ry
+    fsx = -root * kt * rx
+    fsy = -root * kt * ry
     fs = math.sqrt(fsx * fsx + fsy * fsy)
     if fs > fmax:
         scale = fmax / fs
