@@ -194,8 +194,10 @@ def test_piston_on_a_bed_of_rods_feels_p_times_l(tmp_path):
               str(tmp_path))
     rows = thermo_table(tmp_path / "log.dem2d")
     assert len(rows) == 301
-    # from the end of the first impact (step ~1000: still rocking) on
-    late = rows[rows[:, 0] >= 1000]
+    # once the piston has settled on the bed (it bounces off the rods lying
+    # flat, restitution 0.3 per collision, until step ~2000) the mean push is
+    # P L to 5e-4 (79.96 over steps 2000-3000)
+    late = rows[rows[:, 0] >= 2000]
     # force of the rods on the piston = -(force of the piston on the rods)
     push = -late[:, 4].mean()
     assert abs(push / (pressure * width) - 1) < 0.03, push

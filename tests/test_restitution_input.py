@@ -132,3 +132,60 @@ def test_gamma_t_null_is_half_the_normal_damping():
     given = GranModel("hooke/history", "1e4 NULL 0.5 7.0 0.3 1 damping "
                       "coeff_restitution".split(), "pair_style")
     assert given.coef[3] == 7.0 and given.coef[7] == 0.0
+
+
+SPEEDS = [0.3, 3.0]
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("e", ES)
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_side_on(tmp_path, model, e, speed):
+    """Parallel rods side on: two contacts, one collision (issue 17: each
+    contact damped as a whole collision gave e(sqrt 2 beta), 27% low at 0.5)."""
+    y = 0.5 + 5e-4
+    got = measure(tmp_path, model, e, [[0.0, -y], [0.0, y]], [0.0, 0.0],
+                  [[0.0, speed / 2], [0.0, -speed / 2]], np.array([0.0, 1.0]))
+    assert abs(got / e - 1) < 0.01, (got, e)
+
+
+@pytest.mark.parametrize("model", MODELS)
+@pytest.mark.parametrize("e", ES)
+@pytest.mark.parametrize("speed", SPEEDS)
+def test_rod_landing_flat_on_floor(tmp_path, model, e, speed):
+    wall = (f"fix 2 all wall/gran {model} {KN[model]} NULL {e} NULL 0.0 1 "
+            "damping coeff_restitution yplane 0.0 NULL\n")
+    got = measure(tmp_path, model, e, [[0.0, 0.5 + 1e-3]], [0.0], [[0.0, -speed]],
+                  np.array([0.0, 1.0]), wall=wall)
+    assert abs(got / e - 1) < 0.01, (got, e)
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_tilted_landing_uses_the_end_mass(tmp_path, model):
+    """A rod falling at 30 degrees onto its lower end: the end responds with
+    the kinematic mass m / (1 + 3 cos^2 30) (rotation), and the normal
+    velocity of that end just after the impact is -e times the one before.
+    Kn is 100 times stiffer so the rod turns by only ~4e-3 rad during the
+    impact (the 1-degree-of-freedom collision is then exact to ~0.3%)."""
+    e, th = 0.5, math.radians(30.0)
+    kn = 100 * KN[model]
+    wall = (f"fix 2 all wall/gran {model} {kn} NULL {e} NULL 0.0 1 "
+            "damping coeff_restitution yplane 0.0 NULL\n")
+    y0 = 0.5 + 2.5 * math.sin(th) + 1e-5
+    path = rods_data(tmp_path / "data.tilt", BOX, [[0.0, y0]], [th], LENGTH,
+                     v=[[0.0, -1.0]])
+    scene = Scene(path, PAIR.format(model=model, kn=kn, e=e, dt=2e-6) + wall)
+    fix = scene.sim.modify.fixes["2"]
+    touched = False
+    for _ in range(200):                 # until the end has left the floor
+        scene.run(100)
+        if fix.scalar() > 0.0:
+            touched = True
+        elif touched:
+            break
+    assert touched and fix.scalar() == 0.0
+    v = scene.by_tag("v")[0]
+    omega = scene.by_tag("omega")[0]
+    # the lower end is end1, at -l/2 (cos, sin) from the centre
+    v_end = v[1] - omega * 2.5 * math.cos(scene.by_tag("theta")[0])
+    assert abs(v_end / e - 1) < 0.01, v_end

@@ -15,8 +15,8 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
-from .line_gran import (DEEP, _crossing, _ends, contact_motion, pair_constants,
-                        term_weight, vertex_segment, vertex_vertex)
+from .line_gran import (DEEP, _crossing, _ends, collision_stiffness, contact_motion,
+                        pair_constants, term_weight, vertex_segment, vertex_vertex)
 
 COLUMNS = ("id1", "id2", "type1", "type2", "x", "y", "nx", "ny", "fn", "ft", "fx",
            "fy", "overlap", "slide", "power", "energy", "x1", "y1", "x2", "y2")
@@ -86,6 +86,12 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     energy -= phi
                     fxp += fx
                     fyp += fy
+            ksum = 0.0
+            mcol = meff
+            if coef[6] != 0.0 and not crossed:
+                ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
+                                                 sqrt_reff, ri, mi, rmass[j],
+                                                 ends[i, 4], ends[j, 4], xi, yi, xj, yj)
             nterm = 0
             wsum = 0.0
             cxs = 0.0
@@ -122,8 +128,10 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 if history and hact[h]:
                     sx = hdisp[h, 0]
                     sy = hdisp[h, 1]
+                mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else meff
                 fdamp, ftx, fty, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, meff,
-                                                    coef, history, sx, sy, False, 0.0)
+                                                    mrest, coef, history, sx, sy, False,
+                                                    0.0)
                 fn = fel + w * fdamp
                 fxp += fn * nx + w * ftx
                 fyp += fn * ny + w * fty
@@ -141,8 +149,8 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     # a sticking spring stores its share: only the dashpot
                     # (the force with the spring relaxed, uncapped) dissipates
                     _, fvx, fvy, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, meff,
-                                                    dashpot, history, 0.0, 0.0, False,
-                                                    0.0)
+                                                    mrest, dashpot, history, 0.0, 0.0,
+                                                    False, 0.0)
                     pt = -(fvx * vtx + fvy * vty)
                 power += w * (max(pt, 0.0) - fdamp * vn)
                 if sliding:

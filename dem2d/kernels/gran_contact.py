@@ -4,7 +4,8 @@ Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
 [Kn, Kt, gamma_n, gamma_t, xmu, limit_damping, zeta, tangential ratio] (see
 dem2d/granular.py); the elastic law is Hertz for model 2 (hertz/history),
 Hooke otherwise.  zeta > 0 (``damping coeff_restitution``) replaces the
-gamma_n law by the damping coefficient zeta sqrt(m_eff F_el/delta).
+gamma_n law by the damping coefficient zeta sqrt(m_c F_el/delta), m_c the
+contact's share of the collision's mass (kernels/restitution.py).
 """
 
 import math
@@ -24,13 +25,15 @@ def elastic(delta, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
+def dissipative(fel, poly, nx, ny, vrx, vry, meff, mrest, coef, history, sx, sy,
                 update, dt):
     """Normal damping and tangential force of one contact.
 
     n = (nx, ny) points from the other body to this one; vr is this body's
     velocity minus the other's at the contact point; fel >= 0 is the elastic
-    normal force of this contact.  (sx, sy) is the tangential spring
+    normal force of this contact; meff the pair's m_eff (gamma laws) and
+    mrest this contact's damping mass for restitution input
+    (kernels/restitution.py).  (sx, sy) is the tangential spring
     displacement (``history``: Cundall-Strack spring; otherwise the
     tangential force is pure damping capped by Coulomb).  The spring slips by
     itself at the Coulomb limit and the spring-plus-damping force is capped
@@ -49,7 +52,7 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     # gt: tangential damping per unit Hertz factor (force = poly gt v_t)
     if zeta != 0.0:
         # restitution input: F_el/delta = Kn poly for both laws
-        etan = zeta * math.sqrt(coef[0] * meff * poly)
+        etan = zeta * math.sqrt(coef[0] * mrest * poly)
         fdamp = -etan * vn
         gt = gammat * meff + coef[7] * etan / poly
     else:

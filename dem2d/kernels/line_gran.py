@@ -16,6 +16,8 @@ the contact point (middle of the overlap) on both rods alike, so linear and
 angular momentum are conserved exactly and dissipation is never positive.
 Their laws (gamma_n or coeff_restitution damping) are gran_contact.dissipative,
 inlined here: a change there needs a change here to renew the Numba cache.
+With restitution input the pair's terms are damped as one collision
+(collision_stiffness, kernels/restitution.py).
 
 History (``history``): one tangential displacement per neighbor-list entry
 and term, hdisp[4 jj + k], with hact[4 jj + k] = 1 while the term touches.
@@ -27,6 +29,7 @@ import numpy as np
 from numba import njit
 
 from .gran_contact import dissipative, elastic
+from .restitution import approach_mass, inv_inertia
 from .sweep import DEEP, passed_through, step_motion
 from .tally import apply_pair, tally_energy_virial
 
@@ -120,6 +123,40 @@ def contact_motion(pix, piy, nx, ny, ri, delta, v, omega, i, j, xi, yi, xj, yj):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def collision_stiffness(a, b, phivv, rsum, rsq, model, kn, sqrt_reff, ri, mi, mj,
+                        hi, hj, xi, yi, xj, yj):
+    """(K, M) of a touching pair for restitution input: the weighted stiffness
+    sum of its vertex-segment terms and its effective mass at their
+    stiffness-weighted centre and normal (kernels/restitution.py)."""
+    ksum = 0.0
+    cxs = 0.0
+    cys = 0.0
+    nxs = 0.0
+    nys = 0.0
+    for k in range(4):
+        pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
+        dx = pix - pjx
+        dy = piy - pjy
+        d2 = dx * dx + dy * dy
+        if d2 >= rsq or d2 < DEEP * DEEP * rsq:
+            continue
+        d = math.sqrt(d2)
+        delta = rsum - d
+        phi, fel, _ = elastic(delta, model, kn, sqrt_reff)
+        kw = term_weight(vvsum, phi) * fel / delta
+        ksum += kw
+        cxs += kw * (pix - dx / d * (ri - 0.5 * delta))
+        cys += kw * (piy - dy / d * (ri - 0.5 * delta))
+        nxs += kw * dx / d
+        nys += kw * dy / d
+    if ksum == 0.0:
+        return 0.0, mi * mj / (mi + mj)
+    return ksum, approach_mass(1.0 / mi, inv_inertia(mi, hi), 1.0 / mj,
+                               inv_inertia(mj, hj), ksum, cxs, cys, nxs, nys,
+                               xi, yi, xj, yj)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _ends(ends, i, out):
     out[0, 0] = ends[i, 0]
     out[0, 1] = ends[i, 1]
@@ -205,6 +242,13 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     fyp += fy
                     tqi += (a[p, 0] - xi) * fy - (a[p, 1] - yi) * fx
                     tqj -= (b[q, 0] - xj) * fy - (b[q, 1] - yj) * fx
+            # restitution input: the pair's collision stiffness and mass
+            ksum = 0.0
+            mcol = meff
+            if coef[6] != 0.0 and not crossed:
+                ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
+                                                 sqrt_reff, ri, mi, rmass[j], hi, hj,
+                                                 xi, yi, xj, yj)
             # vertex-segment terms
             for k in range(4):
                 if crossed:
@@ -241,9 +285,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 if history and hact[h]:
                     sx = hdisp[h, 0]
                     sy = hdisp[h, 1]
+                mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else meff
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      meff, coef, history, sx, sy,
-                                                      update, dt)
+                                                      meff, mrest, coef, history, sx,
+                                                      sy, update, dt)
                 if history:
                     hdisp[h, 0] = sx
                     hdisp[h, 1] = sy

@@ -4,7 +4,8 @@ A stadium meets a half-plane at its end discs, so each end e (disc of radius
 r = d/2) has overlap delta = r - (signed distance from e to the wall) and the
 elastic energy is sum over ends of phi(delta): exact for a stadium against a
 plane, continuous when a rod lies down flat.  Wall w moves at wvel[w]
-(x, y), which enters the contact's relative velocity; m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran).  Forces act at the
+(x, y), which enters the contact's relative velocity; m_eff = rod mass, Hertz R_eff = r (LAMMPS fix wall/gran); restitution input damps
+the ends touching one wall as one collision (kernels/restitution.py).  Forces act at the
 middle of the overlap, e - n (r - delta/2).  Damping and friction are
 gran_contact.dissipative, inlined (a change there needs one here to renew
 the Numba cache).
@@ -18,6 +19,34 @@ import math
 from numba import njit
 
 from .gran_contact import dissipative, elastic
+from .restitution import approach_mass, inv_inertia
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def wall_collision(x, i, c, s, r, dim, sign, wall, model, kn, sqrt_reff, m, h, nx,
+                   ny):
+    """(K, M) of rod i on one wall for restitution input: the stiffness sum of
+    its touching ends and its effective mass at their stiffness-weighted
+    centre (kernels/restitution.py; the wall does not move in response)."""
+    ksum = 0.0
+    cxs = 0.0
+    cys = 0.0
+    for end in range(2):
+        ex = x[i, 0] - c if end == 0 else x[i, 0] + c
+        ey = x[i, 1] - s if end == 0 else x[i, 1] + s
+        pos = ex if dim == 0 else ey
+        delta = r - sign * (pos - wall)
+        if delta <= 0.0:
+            continue
+        _, fel, _ = elastic(delta, model, kn, sqrt_reff)
+        k = fel / delta
+        ksum += k
+        cxs += k * (ex - nx * (r - 0.5 * delta))
+        cys += k * (ey - ny * (r - 0.5 * delta))
+    if ksum == 0.0:
+        return 0.0, m
+    return ksum, approach_mass(1.0 / m, inv_inertia(m, h), 0.0, 0.0, ksum, cxs, cys,
+                               ksum * nx, ksum * ny, x[i, 0], x[i, 1], 0.0, 0.0)
 
 
 @njit(cache=True, error_model="numpy")
@@ -59,6 +88,14 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             if not has[w]:
                 continue
             sign = 1.0 if w == 0 else -1.0     # wall normal, pointing into the box
+            nx = sign if dim == 0 else 0.0
+            ny = sign if dim == 1 else 0.0
+            # restitution input: the rod's collision stiffness and mass on this wall
+            ksum = 0.0
+            mcol = rmass[i]
+            if coef[6] != 0.0:
+                ksum, mcol = wall_collision(x, i, c, s, r, dim, sign, walls[w], model,
+                                            kn, sqrt_reff, rmass[i], h, nx, ny)
             for end in range(2):
                 ex = x[i, 0] - c if end == 0 else x[i, 0] + c
                 ey = x[i, 1] - s if end == 0 else x[i, 1] + s
@@ -72,8 +109,6 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                     continue
                 if delta > r and deep < 0:
                     deep = i
-                nx = sign if dim == 0 else 0.0
-                ny = sign if dim == 1 else 0.0
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
                 energy += phi
                 cx = ex - nx * (r - 0.5 * delta)
@@ -85,9 +120,10 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 if history:
                     sx = hist[i, k]
                     sy = hist[i, k + 1]
+                mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else rmass[i]
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      rmass[i], coef, history, sx, sy,
-                                                      update, dt)
+                                                      rmass[i], mrest, coef, history,
+                                                      sx, sy, update, dt)
                 if history:
                     hist[i, k] = sx
                     hist[i, k + 1] = sy
