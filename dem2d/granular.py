@@ -142,15 +142,21 @@ def _number(word, name, what):
     return value
 
 
+RECOMMENDED = 50    # dt <= t_c/50: elastic-gas drift ~1e-4 per 10^4 steps
+                   # (benchmarks/drift_granular.py)
+
+
 def report_contact_time(sim, label, tc, overdamped, detail):
-    """The start-of-run line, and a warning when dt > t_c / 10."""
+    """The start-of-run line (with the recommended timestep), and a warning
+    when dt > t_c / 10."""
     dt = sim.update.dt
     if math.isinf(tc):
         sim.message(f"  {label}: no normal stiffness, no contact time")
         return
     state = " (overdamped: undamped half period)" if overdamped else ""
     sim.message(f"  {label}: binary contact time t_c = {tc:.6g}{state}, {detail}; "
-                f"timestep = t_c/{tc / dt:.3g}")
+                f"timestep = t_c/{tc / dt:.3g}, recommended "
+                f"<= t_c/{RECOMMENDED} = {tc / RECOMMENDED:.4g}")
     if dt > tc / 10.0:
         sim.warning(f"Timestep {dt:g} is larger than t_c/10 = {tc / 10.0:.4g} "
                     f"({label}): contacts are under-resolved")

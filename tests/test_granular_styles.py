@@ -58,6 +58,22 @@ def test_crossing_rods_stop_the_run(tmp_path):
         scene.run(0)
 
 
+def test_contact_time_line_recommends_a_timestep(tmp_path):
+    """t_c/50: the elastic-gas drift stays ~1e-4 per 10^4 steps there
+    (benchmarks/drift_granular.py); the same line for fix wall/gran."""
+    tc = math.pi / math.sqrt(1000 / 0.625 - (10.0 / 2) ** 2)
+    scene = Scene(two_rods(tmp_path), """pair_style line/gran/hooke 1000 NULL 10.0 NULL 0.0 0
+pair_coeff * * 1.0 1.0
+fix w all wall/gran hooke 1000 NULL 10.0 NULL 0.0 0 yplane -29 NULL
+timestep 1e-3
+""" + NVE)
+    scene.run(0)
+    lines = [ln for ln in scene.screen.getvalue().splitlines() if "t_c = " in ln]
+    assert len(lines) == 2
+    assert f"recommended <= t_c/50 = {tc / 50:.4g}" in lines[0]
+    assert all("recommended <= t_c/50 = " in ln for ln in lines)
+
+
 def test_contact_time_report_and_warning(tmp_path):
     # m = 5 each: m_eff = 25 / (4 * 10) at the rod ends; Hooke t_c
     tc = math.pi / math.sqrt(1000 / 0.625 - (10.0 / 2) ** 2)
