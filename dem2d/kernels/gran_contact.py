@@ -4,7 +4,8 @@ Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
 [Kn, Kt, gamma_n, gamma_t, xmu, limit_damping, zeta, tangential ratio] (see
 dem2d/granular.py); the elastic law is Hertz for model 2 (hertz/history),
 Hooke otherwise.  zeta > 0 (``damping coeff_restitution``) replaces the
-gamma_n law by the damping coefficient zeta sqrt(m_eff F_el/delta).
+gamma_n law by the damping coefficient zeta sqrt(m_c F_el/delta), m_c the
+contact's share of the collision's mass (kernels/restitution.py).
 """
 
 import math
@@ -24,15 +25,21 @@ def elastic(delta, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
+def dissipative(fel, poly, nx, ny, vrx, vry, meff, mrest, coef, history, sx, sy,
                 update, dt):
     """Normal damping and tangential force of one contact.
 
     n = (nx, ny) points from the other body to this one; vr is this body's
     velocity minus the other's at the contact point; fel >= 0 is the elastic
-    normal force of this contact.  (sx, sy) is the tangential spring
+    normal force of this contact; meff the pair's m_eff (gamma laws) and
+    mrest this contact's damping mass for restitution input
+    (kernels/restitution.py).  (sx, sy) is the tangential spring
     displacement (``history``: Cundall-Strack spring; otherwise the
-    tangential force is pure damping capped by Coulomb).  Returns (fdamp, ftx, fty, sx, sy): the
+    tangential force is pure damping capped by Coulomb).  The spring slips by
+    itself at the Coulomb limit and the spring-plus-damping force is capped
+    again: in 2D the tangent is one line, so while the spring resists the
+    slip the capped force does at least the work the spring stores (passive),
+    and friction opposes a sliding contact's slip.  Returns (fdamp, ftx, fty, sx, sy): the
     normal damping force (along n), the tangential force, and the updated
     displacement (unchanged unless ``update``).
     """
@@ -45,7 +52,7 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     # gt: tangential damping per unit Hertz factor (force = poly gt v_t)
     if zeta != 0.0:
         # restitution input: F_el/delta = Kn poly for both laws
-        etan = zeta * math.sqrt(coef[0] * meff * poly)
+        etan = zeta * math.sqrt(coef[0] * mrest * poly)
         fdamp = -etan * vn
         gt = gammat * meff + coef[7] * etan / poly
     else:
@@ -76,25 +83,34 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, coef, history, sx, sy,
     if r > 0.0:
         rx *= s0 / r
         ry *= s0 / r
+    # stored: w = sqrt(poly) xi, so the spring energy is kt |w|^2 / 2 at any
+    # overlap and the force -kt poly xi = -kt sqrt(poly) w (a Hertz contact
+    # growing or shrinking rescales xi by sqrt(poly_old / poly_new): it
+    # neither creates nor destroys spring energy); hooke: poly = 1, w = xi
+    root = math.sqrt(poly)
     if update:
-        rx += vtx * dt
-        ry += vty * dt
-    ftx = -poly * (kt * rx + gt * vtx)
-    fty = -poly * (kt * ry + gt * vty)
-    fs = math.sqrt(ftx * ftx + fty * fty)
+        rx += root * vtx * dt
+        ry += root * vty * dt
+    # the spring alone slips at the Coulomb limit (return mapping onto
+    # |kt sqrt(poly) w| = fmax): it never holds more than the limit, whatever the
+    # damping coefficient does from one step to the next
+    fsx = -root * kt * rx
+    fsy = -root * kt * ry
+    fs = math.sqrt(fsx * fsx + fsy * fsy)
     if fs > fmax:
-        if rx != 0.0 or ry != 0.0:
-            scale = fmax / fs
-            if update and kt > 0.0:
-                cx = gt * vtx / kt
-                cy = gt * vty / kt
-                rx = scale * (rx + cx) - cx
-                ry = scale * (ry + cy) - cy
-            ftx *= scale
-            fty *= scale
-        else:
-            ftx = 0.0
-            fty = 0.0
+        scale = fmax / fs
+        fsx *= scale
+        fsy *= scale
+        if update:
+            rx *= scale
+            ry *= scale
+    # spring plus damping, capped as a whole
+    ftx = fsx - poly * gt * vtx
+    fty = fsy - poly * gt * vty
+    ft = math.sqrt(ftx * ftx + fty * fty)
+    if ft > fmax:
+        ftx *= fmax / ft
+        fty *= fmax / ft
     if update:
         return fdamp, ftx, fty, rx, ry
     return fdamp, ftx, fty, sx, sy
