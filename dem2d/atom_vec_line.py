@@ -55,6 +55,7 @@ class AtomVecLine:
         self.length = np.zeros(0)
         self.theta = np.zeros(0)
         self.ilocal = np.zeros(0, np.int64)
+        self.grow_bonus(1)      # never empty: lookups of points index entry 0
 
     # ---- bonus storage ---------------------------------------------------
     def grow_bonus(self, n):

@@ -1,11 +1,13 @@
 """``region ID block xlo xhi ylo yhi zlo zhi [side in|out] [units box|lattice]``.
 
-Lattice spacing is 1 (dem2d has no lattice command), so both units agree.
+Numbers are in lattice spacings by default (``units lattice``, LAMMPS's
+default; spacing 1 until a ``lattice`` command); EDGE and INF are not scaled.
 """
 
 import numpy as np
 
 from .errors import DemError
+from .lattice import spacing
 
 
 class RegionBlock:
@@ -14,7 +16,7 @@ class RegionBlock:
     def __init__(self, sim, rid, args):
         if len(args) < 6:
             raise DemError("Illegal region block command: needs xlo xhi ylo yhi zlo zhi")
-        vals = []
+        vals, scaled = [], []
         dom = sim.domain
         for k, word in enumerate(args[:6]):
             if word in ("INF", "EDGE"):
@@ -33,6 +35,14 @@ class RegionBlock:
                     vals.append(float(word))
                 except ValueError:
                     raise DemError(f"Expected a number in region block, got '{word}'")
+                scaled.append(k)
+        units = "lattice"
+        for k in range(6, len(args) - 1, 2):
+            if args[k] == "units":
+                units = args[k + 1]
+        if units == "lattice":
+            for k in scaled:
+                vals[k] *= spacing(sim)[k // 2]
         self.lo = np.array([vals[0], vals[2]])
         self.hi = np.array([vals[1], vals[3]])
         self.zlo, self.zhi = vals[4], vals[5]

@@ -1,0 +1,214 @@
+"""``create_atoms type box|region ID|single x y z|random N seed region-ID|NULL [keywords]``.
+
+LAMMPS's create_atoms for atom style line: every created particle is a point
+(lineflag 0) of diameter 1 and density 1 (mass pi/6), molecule 0, at rest;
+``set ... length`` turns points into rods.  Keywords: ``basis M type``,
+``units box|lattice`` (default lattice: ``single`` coordinates and
+``overlap`` are multiplied by the lattice spacings), ``remap yes|no`` (a
+``single`` point outside a periodic box is wrapped in), ``overlap D`` and
+``maxtry N`` (``random``: a candidate closer than D to any particle, periodic
+images included, is redrawn, at most N times, default 1000).  ``mol``,
+``var``/``set``, ``rotate``, ``subset``, ``ratio``, ``radscale``,
+``meshmode`` are refused by name.
+
+The atoms are found as LAMMPS finds them on one rank (lattice points in k, j,
+i, basis order over the whole box; ``random`` draws three numbers of a Park
+generator warmed up by 30 draws per candidate), numbered in that order after
+the largest existing ID, and each rank keeps those its subdomain owns, so the
+same atoms with the same IDs come out on any number of ranks.
+"""
+
+import numpy as np
+
+from .args import Args
+from .build import add_points, clear_ghosts, max_tag
+from .errors import DemError
+from .lattice import spacing
+from .random_park import RanPark
+from .registry import register
+
+EPSILON = 1.0e-6
+REFUSED = ("mol", "var", "set", "rotate", "subset", "ratio", "radscale", "meshmode")
+
+
+@register("command", "create_atoms")
+def create_atoms(sim, args):
+    if not sim.domain.box_exist:
+        raise DemError("Create_atoms command before simulation box is defined")
+    a = Args(args, "create_atoms")
+    atom, dom = sim.atom, sim.domain
+    itype = a.integer("atom type")
+    style = a.choice("style", ("box", "region", "single", "random", "mesh"))
+    region = None
+    if style == "mesh":
+        raise a.error("style 'mesh' is not supported by dem2d")
+    if style == "region":
+        region = _region(sim, a.word("region ID"))
+    elif style == "single":
+        xone = np.array([a.number("x"), a.number("y"), a.number("z")])
+    elif style == "random":
+        nrandom = a.integer("N")
+        seed = a.integer("seed")
+        rid = a.word("region ID")
+        region = None if rid == "NULL" else _region(sim, rid)
+    lat = dom.lattice
+    nbasis = 0 if lat is None or lat.style == "none" else len(lat.basis)
+    basistype = [itype] * nbasis
+    scaled, remap, overlap, maxtry = True, False, None, 1000
+    while a.more():
+        key = a.word("keyword")
+        if key == "basis":
+            m, t = a.integer("basis atom"), a.integer("basis type")
+            if not (1 <= m <= nbasis and 1 <= t <= atom.ntypes):
+                raise DemError("Invalid basis setting in create_atoms command")
+            basistype[m - 1] = t
+        elif key == "units":
+            scaled = a.choice("units", ("box", "lattice")) == "lattice"
+        elif key == "remap":
+            remap = a.yes_no("remap")
+        elif key == "overlap":
+            overlap = a.number("overlap", lo=0.0, lo_open=True)
+        elif key == "maxtry":
+            maxtry = a.integer("maxtry", lo=1)
+        elif key in REFUSED:
+            raise a.error(f"keyword '{key}' is not supported by dem2d")
+        else:
+            a.unknown(key)
+    if not 1 <= itype <= atom.ntypes:
+        raise DemError("Invalid atom type in create_atoms command")
+    if overlap is not None and style != "random":
+        raise DemError("Create_atoms overlap can only be used with random style")
+    if style == "random" and (nrandom < 0 or seed <= 0):
+        raise a.error("N must be >= 0 and seed > 0")
+    xl = spacing(sim) if scaled else (1.0, 1.0, 1.0)
+    if overlap is not None:
+        overlap *= xl[0]
+    clear_ghosts(sim)
+    before = atom.count_global()
+    if style in ("box", "region"):
+        if nbasis == 0:
+            raise DemError("Cannot create atoms with undefined lattice")
+        x, types = _lattice_points(sim, lat, region, basistype)
+    elif style == "single":
+        x, types = _single(sim, xone * xl, remap, itype)
+    else:
+        x = _random(sim, nrandom, seed, region, overlap, maxtry)
+        types = np.full(len(x), itype)
+    first = max_tag(sim) + 1
+    add_points(sim, x, types, first + np.arange(len(x), dtype=np.int64))
+    sim.message(f"Created {atom.natoms - before} atoms")
+
+
+def _region(sim, rid):
+    region = sim.domain.regions.get(rid)
+    if region is None:
+        raise DemError(f"Create_atoms region {rid} does not exist")
+    return region
+
+
+def _bounds(sim, lattice):
+    """The one-rank insertion box: shrunk by EPSILON*L at periodic upper ends,
+    grown at the lower ends, so that a point on a periodic boundary is made once."""
+    dom = sim.domain
+    lo = np.array([dom.boxlo[0], dom.boxlo[1], dom.zlo])
+    hi = np.array([dom.boxhi[0], dom.boxhi[1], dom.zhi])
+    if lattice:
+        eps = (hi - lo) * EPSILON
+        for d in range(3):
+            if dom.periodicity[d]:
+                lo[d] -= eps[d]
+                hi[d] -= 2.0 * eps[d]
+    return lo, hi
+
+
+def _lattice_points(sim, lat, region, basistype):
+    if sim.domain.triclinic:
+        raise DemError("create_atoms box|region on a lattice: triclinic boxes are not "
+                       "supported by dem2d")
+    lo, hi = _bounds(sim, lattice=True)
+    dom = sim.domain
+    corners = np.array([(x, y, z) for z in (dom.zlo, dom.zhi)
+                        for y in (dom.boxlo[1], dom.boxhi[1])
+                        for x in (dom.boxlo[0], dom.boxhi[0])])
+    lc = lat.box2lattice(corners)
+    cmin, cmax = lc.min(axis=0), lc.max(axis=0)
+    ilo = np.trunc(cmin).astype(int) - 1 - (cmin < 0.0)
+    ihi = np.trunc(cmax).astype(int) + 1
+    k, j, i = np.meshgrid(np.arange(ilo[2], ihi[2] + 1), np.arange(ilo[1], ihi[1] + 1),
+                          np.arange(ilo[0], ihi[0] + 1), indexing="ij")
+    cells = np.stack([i.ravel(), j.ravel(), k.ravel()], axis=1).astype(float)
+    pts = (cells[:, None, :] + lat.basis[None, :, :]).reshape(-1, 3)
+    types = np.tile(np.asarray(basistype), len(cells))
+    x = lat.lattice2box(pts)
+    keep = np.all((x >= lo) & (x < hi), axis=1)
+    if region is not None:
+        keep &= region.match(x[:, :2]) & _zmatch(region, x[:, 2])
+    return x[keep, :2].copy(), types[keep]
+
+
+def _zmatch(region, z):
+    return (z >= region.zlo) & (z <= region.zhi) if region.interior else \
+        np.ones(len(z), bool)
+
+
+def _single(sim, xone, remap, itype):
+    dom = sim.domain
+    x = xone[None, :2].copy()
+    if remap:
+        dom.wrap_arrays(x, np.zeros((1, 2), np.int64))
+    lo, hi = _bounds(sim, lattice=False)
+    inside = np.all((x[0] >= lo[:2]) & (x[0] < hi[:2])) and lo[2] <= xone[2] < hi[2]
+    if not inside:
+        return np.zeros((0, 2)), np.zeros(0, int)
+    return x, np.array([itype])
+
+
+def _random(sim, n, seed, region, overlap, maxtry):
+    """LAMMPS's candidate stream: 30 warm-up draws, then x, y, z per candidate
+    in the box (narrowed to a side-in block region); a candidate outside the
+    region or closer than ``overlap`` to any particle is redrawn."""
+    dom = sim.domain
+    if dom.triclinic:
+        raise DemError("create_atoms random: triclinic boxes are not supported by dem2d")
+    rng = RanPark(seed)
+    for _ in range(30):
+        rng.uniform()
+    lo = np.array([dom.boxlo[0], dom.boxlo[1], dom.zlo])
+    hi = np.array([dom.boxhi[0], dom.boxhi[1], dom.zhi])
+    if region is not None and region.interior:
+        lo = np.maximum(lo, [region.lo[0], region.lo[1], region.zlo])
+        hi = np.minimum(hi, [region.hi[0], region.hi[1], region.zhi])
+    zmid = 0.5 * (dom.zlo + dom.zhi)
+    existing = _all_centres(sim) if overlap is not None else np.zeros((0, 2))
+    placed = []
+    cut2 = None if overlap is None else overlap * overlap
+    failed = 0
+    for _ in range(n):
+        for _try in range(maxtry):
+            p = lo + np.array([rng.uniform(), rng.uniform(), rng.uniform()]) * (hi - lo)
+            p[2] = zmid
+            if region is not None and not (region.match(p[None, :2])[0]
+                                           and _zmatch(region, p[2:3])[0]):
+                continue
+            if cut2 is not None and len(existing):
+                d = dom.minimum_image(existing - p[:2])
+                if np.min(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) < cut2:
+                    continue
+            break
+        else:
+            failed += 1
+            continue
+        placed.append(p[:2])
+        if cut2 is not None:
+            existing = np.vstack([existing, p[None, :2]])
+    if failed:
+        sim.warning(f"Only inserted {n - failed} particles out of {n}")
+    x = np.array(placed).reshape(-1, 2)
+    lo_box, hi_box = _bounds(sim, lattice=False)
+    return x[np.all((x >= lo_box[:2]) & (x < hi_box[:2]), axis=1)]
+
+
+def _all_centres(sim):
+    atom = sim.atom
+    x = atom.x[:atom.nlocal].copy()
+    return np.concatenate(sim.world.allgather(x)) if sim.nprocs > 1 else x
