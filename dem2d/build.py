@@ -71,7 +71,11 @@ def wrap_and_migrate(sim, what):
     atom = sim.atom
     before = atom.count_global()
     clear_ghosts(sim)
-    sim.domain.pbc()
+    for _ in range(1000):           # as LAMMPS's remap: one box length at a time
+        image = atom.image[:atom.nlocal].copy()
+        sim.domain.pbc(vremap=False)
+        if np.array_equal(image, atom.image[:atom.nlocal]):
+            break
     n = atom.nlocal
     inside = sim.domain.inside(atom.x[:n])
     if not inside.all():

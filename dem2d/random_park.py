@@ -10,14 +10,14 @@ per-atom draw independent of which rank owns the atom.
 
 import struct
 
+from .errors import DemError
+
 IA = 16807
 IM = 2147483647
 AM = 1.0 / IM
 IQ = 127773
 IR = 2836
 MASK32 = 0xFFFFFFFF
-
-from .errors import DemError
 
 
 class RanPark:
