@@ -269,7 +269,12 @@ class Input:
 
     # ---- commands handled by the reader --------------------------------------
     def _clear(self, args):
-        raise DemError("clear is not supported")
+        """LAMMPS's clear: close outputs, then every subsystem starts afresh;
+        variables, the log file and this reader stay."""
+        if args:
+            raise DemError("Illegal clear command: expected no arguments")
+        self.sim.output.close()
+        self.sim.create_subsystems()
 
     def _echo(self, args):
         if len(args) != 1:

@@ -16,17 +16,8 @@ from .errors import DemError
 class Simulation:
     def __init__(self, world=None, screen=sys.stdout, logname="log.dem2d",
                  echo=None, cli_vars=()):
-        from .atom import Atom
-        from .comm import Comm
-        from .domain import Domain
-        from .force import Force
-        from .group import Group
         from .input import Input
-        from .modify import Modify
-        from .neighbor import Neighbor
-        from .output import Output
         from .timer import Timer
-        from .update import Update
         from .variable import Variable
 
         self.world = world if world is not None else MPI.COMM_WORLD
@@ -37,8 +28,6 @@ class Simulation:
         self.logfile = None
         if self.me == 0 and logname not in (None, "none"):
             self.open_log(logname)
-        self.units = None  # set by `units`; LAMMPS default is lj
-        self.dimension = 3
         self.timer = Timer(self)
         self.variable = Variable(self)
         self.input = Input(self)
@@ -46,6 +35,22 @@ class Simulation:
             self.input.set_echo(echo)
         for name, values in cli_vars:
             self.variable.set_from_cli(name, values)
+        self.create_subsystems()
+
+    def create_subsystems(self):
+        """Everything the ``clear`` command resets (variables, input, log stay)."""
+        from . import units as _units
+        from .atom import Atom
+        from .comm import Comm
+        from .domain import Domain
+        from .force import Force
+        from .group import Group
+        from .modify import Modify
+        from .neighbor import Neighbor
+        from .output import Output
+        from .update import Update
+        self.units = None  # set by `units`; LAMMPS default is lj
+        self.dimension = 3
         self.atom = Atom(self)
         self.domain = Domain(self)
         self.comm = Comm(self)
@@ -56,7 +61,6 @@ class Simulation:
         self.output = Output(self)
         self.update = Update(self)
         self.restart_pending = None   # set by read_restart until the next run
-        from . import units as _units
         _units.set_units(self, "lj")
 
     # ---- screen and log -------------------------------------------------

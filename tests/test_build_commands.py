@@ -103,6 +103,34 @@ create_atoms 1 single 2.5 2.5 0
 set atom 31 mol 3
 reset_atoms id
 """,
+    # copies from unwrapped centres; image flags and IDs as LAMMPS's
+    "replicate": """boundary p f p
+lattice sq 1.0
+region box block 0 3 0 2 -0.5 0.5
+create_box 2 box
+create_atoms 1 box
+set atom 1*4 length 0.8
+set atom 2 theta 40 image 1 0 0 mol 2
+set atom 3 mol 5 vx 0.3 omega 0 0 1
+set atom 5 image -1 0 0
+replicate 2 3 1
+""",
+    # clear forgets the first scene but keeps variables
+    "clear": """boundary p p p
+variable n equal 7
+lattice sq 1.0
+region box block 0 3 0 2 -0.5 0.5
+create_box 2 box
+create_atoms 1 box
+clear
+units lj
+dimension 2
+atom_style line
+boundary p f p
+region box block 0 4 0 3 -0.5 0.5
+create_box 1 box
+create_atoms 1 random ${n} 31 NULL
+""",
 }
 
 
@@ -137,6 +165,8 @@ ERRORS = [
     ("lattice fcc 1.0", "Lattice style incompatible with simulation dimension"),
     ("delete_atoms porosity box 0.1 1", "style 'porosity' is not supported"),
     ("displace_atoms all move 0 0 1", "non-zero dz is not supported"),
+    ("clear all", "Illegal clear command"),
+    ("replicate 2 2 2", "Cannot replicate 2d simulation in z dimension"),
 ]
 
 

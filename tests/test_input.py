@@ -233,11 +233,6 @@ def test_missing_script(sim):
     assert info.value.where is None
 
 
-def test_clear_is_rejected(sim):
-    with pytest.raises(DemError, match="clear is not supported"):
-        sim.input.one("clear")
-
-
 # ---- include ---------------------------------------------------------------
 
 def test_include(sim):
