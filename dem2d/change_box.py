@@ -14,8 +14,8 @@ Operations, applied in the order given:
 ``scale`` keeps the centre of the dimension; ``volume`` (right after an
 operation on the other dimension) sets this length so that the area is the one
 before that operation, keeping this dimension's centre.  ``units lattice``
-(default) means spacing 1 (dem2d has no lattice command).  Without ``remap``
-rods stay where they are.  At the end the rods are wrapped into the periodic
+(default) means the lattice spacings (1 without a ``lattice`` command).
+Without ``remap`` rods stay where they are.  At the end the rods are wrapped into the periodic
 box (image flags updated) and moved to their owning ranks; rods left outside a
 non-periodic boundary are an error (LAMMPS loses them silently).  Changing a
 dimension to non-periodic resets its image flags, as LAMMPS.
@@ -24,6 +24,7 @@ dimension to non-periodic resets its image flags, as LAMMPS.
 import numpy as np
 
 from .errors import DemError
+from .lattice import spacing
 
 DIM_STYLES = {"final": 2, "delta": 2, "scale": 1, "volume": 0}
 TILT_STYLES = {"final": 1, "delta": 1}
@@ -88,13 +89,27 @@ def _parse(args):
     return ops, lattice
 
 
+def _scaled(ops, xl):
+    out = []
+    for op in ops:
+        if op[0] == "dim" and op[2] in ("final", "delta"):
+            d = "xy".index(op[1])
+            op = op[:3] + ([v * xl[d] for v in op[3]],)
+        elif op[0] == "tilt":
+            op = op[:2] + (op[2] * xl[0],)
+        out.append(op)
+    return out
+
+
 def change_box(sim, args):
     sim.require_box("Change_box")
     if len(args) < 2:
         raise DemError("Illegal change_box command")
     sim.group.find(args[0])
     groupbit = sim.group.bitmask(args[0])
-    ops, _ = _parse(args[1:])       # lattice spacing is 1: box and lattice agree
+    ops, lattice = _parse(args[1:])
+    if lattice:                     # final/delta values in lattice spacings, as LAMMPS
+        ops = _scaled(ops, spacing(sim))
     dom, atom = sim.domain, sim.atom
     natoms = atom.count_global()
     saved = (dom.boxlo.copy(), dom.boxhi.copy(), dom.xy)

@@ -8,6 +8,7 @@ streams cannot be reproduced; everything else matches).
 import numpy as np
 
 from .errors import DemError
+from .lattice import spacing
 
 
 def velocity_command(sim, args):
@@ -43,6 +44,8 @@ def velocity_command(sim, args):
                     if sim.variable.is_atom_style(name) else sim.variable.compute_equal(name)
             else:
                 value = _num(word, "velocity")
+                if opts["units"] == "lattice":     # constants only, as LAMMPS
+                    value *= spacing(sim)[d]
             if opts["sum"] == "yes":
                 atom.v[:n][sel, d] += value
             else:

@@ -103,6 +103,34 @@ create_atoms 1 single 2.5 2.5 0
 set atom 31 mol 3
 reset_atoms id
 """,
+    # custom cell, two basis types, rotated and shifted; mol yes; lattice none scale
+    "custom": """boundary p p p
+lattice custom 1.5 a1 1.0 0.0 0.0 a2 0.5 0.8 0.0 a3 0 0 1 basis 0.0 0.0 0.0 &
+    basis 0.5 0.25 0.0 orient x 1 1 0 orient y -1 1 0 origin 0.2 0.3 0
+region box block 0 6 0 5 -0.5 0.5
+create_box 2 box
+create_atoms 1 box basis 2 2
+set type 2 mol 3
+set atom 1*10 mol 4
+region r block 1 3 1 3 INF INF
+delete_atoms region r mol yes
+lattice none 2.0
+region r2 block 0 1 0 1 INF INF
+delete_atoms region r2 compress no
+displace_atoms all move 0.1 0.1 0
+""",
+    # units lattice (the default) in velocity set and change_box means the spacings
+    "units": """boundary p p p
+lattice hex 0.7
+region box block 0 4 0 3 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+velocity all set 0.5 -0.25 0
+group g id 1:5
+velocity g set 0.1 NULL 0 units box
+change_box all x final 0 5 y delta -0.1 0.2 remap units lattice
+change_box all triclinic xy final 0.3
+""",
     # copies from unwrapped centres; image flags and IDs as LAMMPS's
     "replicate": """boundary p f p
 lattice sq 1.0
