@@ -21,20 +21,57 @@ from .registry import register
 
 
 def _pairs(sim, x, cut):
-    """Index pairs (i, j), i != j, both directions, of centres closer than cut."""
+    """Index pairs (i, j), i != j, both directions, of centres closer than cut
+    (minimum image), found on a grid of cells at least cut wide."""
     dom = sim.domain
+    n = len(x)
+    if n < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    if dom.triclinic or cut <= 0.0:
+        return _pairs_all(dom, x, cut)
+    lo, prd = dom.boxlo, dom.prd
+    nc = np.maximum(np.floor(prd / cut).astype(np.int64), 1)
+    nc = np.where(nc < 3, 1, nc)          # fewer than 3 cells: one, no repeats
+    cell = np.clip(np.floor((x - lo) / prd * nc).astype(np.int64), 0, nc - 1)
+    flat = cell[:, 1] * nc[0] + cell[:, 0]
+    order = np.argsort(flat, kind="stable")
+    count = np.bincount(flat, minlength=int(nc[0] * nc[1]))
+    start = np.concatenate([[0], np.cumsum(count)[:-1]])
     out_i, out_j = [], []
-    chunk = max(1, 4_000_000 // max(len(x), 1))
-    cut2 = cut * cut
-    for s in range(0, len(x), chunk):
-        d = x[s:s + chunk, None, :] - x[None, :, :]
-        dom.minimum_image(d)
-        r2 = d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]
-        i, j = np.nonzero(r2 < cut2)
-        keep = (i + s) != j
-        out_i.append(i[keep] + s)
-        out_j.append(j[keep])
-    return np.concatenate(out_i), np.concatenate(out_j)
+    steps = [(-1, 0, 1) if nc[d] > 1 else (0,) for d in range(2)]
+    for oy in steps[1]:
+        for ox in steps[0]:
+            nb = cell + (ox, oy)
+            ok = np.ones(n, bool)
+            for d in range(2):
+                if dom.periodicity[d]:
+                    nb[:, d] %= nc[d]
+                else:
+                    ok &= (nb[:, d] >= 0) & (nb[:, d] < nc[d])
+            src = np.flatnonzero(ok)
+            c = nb[src, 1] * nc[0] + nb[src, 0]
+            cnt = count[c]
+            i = np.repeat(src, cnt)
+            offs = np.arange(int(cnt.sum())) - np.repeat(np.cumsum(cnt) - cnt, cnt)
+            j = order[np.repeat(start[c], cnt) + offs]
+            out_i.append(i)
+            out_j.append(j)
+    i, j = np.concatenate(out_i), np.concatenate(out_j)
+    return _within(dom, x, i, j, cut)
+
+
+def _pairs_all(dom, x, cut):
+    n = len(x)
+    i, j = np.divmod(np.arange(n * n, dtype=np.int64), n)
+    return _within(dom, x, i, j, cut)
+
+
+def _within(dom, x, i, j, cut):
+    keep = i != j
+    i, j = i[keep], j[keep]
+    d = dom.minimum_image(x[i] - x[j])
+    close = d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1] < cut * cut
+    return i[close], j[close]
 
 
 @register("command", "delete_atoms")

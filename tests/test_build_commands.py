@@ -103,6 +103,18 @@ create_atoms 1 single 2.5 2.5 0
 set atom 31 mol 3
 reset_atoms id
 """,
+    # 3500 random points, overlap deletion between groups and within all
+    "overlap_pairs": """boundary p f p
+region box block 0 60 0 50 -0.5 0.5
+create_box 2 box
+pair_style line/lj 2.5
+pair_coeff * * 1.0 1.0 1.0 1.0 2.5
+create_atoms 1 random 3000 5151 NULL
+create_atoms 2 random 500 77 NULL
+group two type 2
+delete_atoms overlap 0.7 all two
+delete_atoms overlap 0.5 all all
+""",
     # custom cell, two basis types, rotated and shifted; mol yes; lattice none scale
     "custom": """boundary p p p
 lattice custom 1.5 a1 1.0 0.0 0.0 a2 0.5 0.8 0.0 a3 0 0 1 basis 0.0 0.0 0.0 &
@@ -183,6 +195,23 @@ def test_written_data_equals_lammps(tmp_path, name):
             assert have.shape == want.shape, (section, nprocs)
             np.testing.assert_allclose(have, want, rtol=0, atol=1e-12,
                                        err_msg=f"{section} on {nprocs} ranks")
+
+
+@pytest.mark.parametrize("name", ["create", "overlap", "clear"])
+def test_two_rank_lammps_agrees(tmp_path, name):
+    """LAMMPS on 2 ranks numbers created atoms by rank; after a spatial
+    ``reset_atoms id sort yes`` both codes on 2 ranks agree row by row.
+    (Not ``overlap_pairs``: which atom of a pair LAMMPS deletes follows its
+    IDs, so its answer there changes with its rank count; dem2d gives its
+    one-rank answer on any rank count.)"""
+    body = HEAD + SCRIPTS[name] + "reset_atoms id sort yes\n"
+    run_lmp(body + "write_data lmp2.data\n", str(tmp_path), nprocs=2)
+    run_dem2d(body + "write_data dem2.data\n", str(tmp_path), nprocs=2)
+    ref, got = _rows(str(tmp_path / "lmp2.data")), _rows(str(tmp_path / "dem2.data"))
+    assert sorted(got) == sorted(ref)
+    for section, want in ref.items():
+        np.testing.assert_allclose(got[section], want, rtol=0, atol=1e-12,
+                                   err_msg=section)
 
 
 ERRORS = [
