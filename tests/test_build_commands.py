@@ -214,6 +214,41 @@ def test_two_rank_lammps_agrees(tmp_path, name):
                                    err_msg=section)
 
 
+RUN = """boundary p p p
+lattice sq 0.5
+region box block 0 6 0 6 -0.5 0.5
+create_box 2 box
+create_atoms 1 box
+set atom * length 1.2
+set type 1 type/fraction 2 0.5 4242
+set atom * theta/random 31
+set atom * density 1.0
+set atom * vx 0.2 vy -0.1 omega 0 0 0.3
+set atom 1*12 vx -0.3
+pair_style line/lj 2.5
+pair_coeff * * 0.5 0.5 1.0 0.5 1.12
+fix 1 all nve/line
+timestep 0.002
+run 200
+"""
+
+
+def test_built_scene_runs_as_lammps(tmp_path):
+    """Rods made by create_atoms + set interact and move as LAMMPS's do."""
+    body = HEAD + RUN
+    run_lmp(body + "write_data lmp.data\n", str(tmp_path))
+    ref = _rows(str(tmp_path / "lmp.data"))
+    moved = np.abs(ref["Velocities"][:, 1:3] - [0.2, -0.1]).max()
+    assert moved > 0.05          # the rods did collide
+    for nprocs in (1, 2):
+        out = f"dem2d{nprocs}.data"
+        run_dem2d(body + f"write_data {out}\n", str(tmp_path), nprocs=nprocs)
+        got = _rows(str(tmp_path / out))
+        for section, want in ref.items():
+            np.testing.assert_allclose(got[section], want, rtol=0, atol=1e-10,
+                                       err_msg=f"{section} on {nprocs} ranks")
+
+
 ERRORS = [
     ("create_atoms 1 single 1 1 0 mol m 5", "keyword 'mol' is not supported"),
     ("set atom 1 theta 10", "Cannot set theta for atom which is not a line"),
