@@ -17,6 +17,13 @@ def clear_ghosts(sim):
     atom.avec.clear_bonus()
 
 
+def refuse_renumber(sim, what):
+    """New IDs would orphan the partner IDs that contact-history fixes store."""
+    if sim.atom.extra:
+        raise DemError(f"{what}: cannot renumber atom IDs while fixes store per-atom "
+                       "contact history (use compress no, or renumber before them)")
+
+
 def max_tag(sim):
     atom = sim.atom
     return int(sim.world.allreduce(int(atom.tag[:atom.nlocal].max(initial=0)), op=MPI.MAX))

@@ -15,7 +15,7 @@ is filled by the last atom).  ``random``, ``porosity``, ``variable`` and
 import numpy as np
 
 from .args import Args
-from .build import clear_ghosts
+from .build import clear_ghosts, refuse_renumber
 from .errors import DemError
 from .registry import register
 
@@ -111,6 +111,8 @@ def delete_atoms(sim, args):
             raise a.error(f"keyword '{key}' is not supported by dem2d")
         else:
             a.unknown(key)
+    if compress:
+        refuse_renumber(sim, "delete_atoms compress yes")
     clear_ghosts(sim)
     n = atom.nlocal
     rows = np.column_stack([atom.tag[:n], atom.mask[:n], atom.molecule[:n], atom.x[:n]])

@@ -12,7 +12,7 @@ otherwise; dem2d gives the one-rank answer on every rank count.
 import numpy as np
 
 from .args import Args
-from .build import clear_ghosts
+from .build import clear_ghosts, refuse_renumber
 from .errors import DemError
 from .registry import register
 
@@ -63,6 +63,7 @@ def _reset(sim, args, name):
             sort = a.yes_no("sort")
         else:
             a.unknown(key)
+    refuse_renumber(sim, name)
     clear_ghosts(sim)
     sim.message("Resetting atom IDs ...")
     sim.atom.tag[:sim.atom.nlocal] = new_ids(sim, sort)

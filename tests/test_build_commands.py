@@ -275,3 +275,24 @@ create_atoms 1 box
     err = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
     assert len(err) == 1 and message in err[0], proc.stdout[-500:]
     assert "Traceback" not in proc.stdout + proc.stderr
+
+
+def test_renumbering_with_contact_history_is_refused(tmp_path):
+    """History fixes store partner IDs: new IDs would silently detach them."""
+    script = HEAD + """boundary p p p
+lattice sq 0.5
+region box block 0 4 0 4 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+set atom * length 1.0
+pair_style line/gran/hooke/history 1000.0 NULL 0.0 NULL 0.5 0
+pair_coeff * * 0.5 0.5
+fix 1 all nve/line
+run 0
+delete_atoms group all compress no
+reset_atoms id
+"""
+    proc = run_dem2d(script, str(tmp_path), check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0 and "Traceback" not in out
+    assert "reset_atoms id: cannot renumber atom IDs while fixes store" in out, out[-800:]
