@@ -173,39 +173,94 @@ def _random(sim, n, seed, region, overlap, maxtry):
     rng = RanPark(seed)
     for _ in range(30):
         rng.uniform()
-    lo = np.array([dom.boxlo[0], dom.boxlo[1], dom.zlo])
-    hi = np.array([dom.boxhi[0], dom.boxhi[1], dom.zhi])
+    lo = [dom.boxlo[0], dom.boxlo[1], dom.zlo]
+    hi = [dom.boxhi[0], dom.boxhi[1], dom.zhi]
     if region is not None and region.interior:
-        lo = np.maximum(lo, [region.lo[0], region.lo[1], region.zlo])
-        hi = np.minimum(hi, [region.hi[0], region.hi[1], region.zhi])
+        lo = [max(a, b) for a, b in zip(lo, (region.lo[0], region.lo[1], region.zlo))]
+        hi = [min(a, b) for a, b in zip(hi, (region.hi[0], region.hi[1], region.zhi))]
+    lo = [float(v) for v in lo]
+    span = [float(h) - a for a, h in zip(lo, hi)]
     zmid = 0.5 * (dom.zlo + dom.zhi)
-    existing = _all_centres(sim) if overlap is not None else np.zeros((0, 2))
-    placed = []
-    cut2 = None if overlap is None else overlap * overlap
-    failed = 0
+    inside = _block_test(region, zmid)
+    near = None if overlap is None else _Neighbours(sim, overlap)
+    placed, failed = [], 0
+    uniform = rng.uniform
     for _ in range(n):
         for _try in range(maxtry):
-            p = lo + np.array([rng.uniform(), rng.uniform(), rng.uniform()]) * (hi - lo)
-            p[2] = zmid
-            if region is not None and not (region.match(p[None, :2])[0]
-                                           and _zmatch(region, p[2:3])[0]):
+            x = lo[0] + uniform() * span[0]
+            y = lo[1] + uniform() * span[1]
+            uniform()                          # z: drawn, then set to the middle
+            if inside is not None and not inside(x, y):
                 continue
-            if cut2 is not None and len(existing):
-                d = dom.minimum_image(existing - p[:2])
-                if np.min(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]) < cut2:
-                    continue
+            if near is not None and near.close(x, y):
+                continue
             break
         else:
             failed += 1
             continue
-        placed.append(p[:2])
-        if cut2 is not None:
-            existing = np.vstack([existing, p[None, :2]])
+        placed.append((x, y))
+        if near is not None:
+            near.add(x, y)
     if failed:
         sim.warning(f"Only inserted {n - failed} particles out of {n}")
-    x = np.array(placed).reshape(-1, 2)
+    x = np.array(placed, float).reshape(-1, 2)
     lo_box, hi_box = _bounds(sim, lattice=False)
     return x[np.all((x >= lo_box[:2]) & (x < hi_box[:2]), axis=1)]
+
+
+def _block_test(region, z):
+    """Scalar form of RegionBlock.match (bounds inclusive) at height z, or None."""
+    if region is None:
+        return None
+    (x0, y0), (x1, y1) = region.lo.tolist(), region.hi.tolist()
+    zin = region.zlo <= z <= region.zhi
+    if region.interior:
+        return lambda x, y: zin and x0 <= x <= x1 and y0 <= y <= y1
+    return lambda x, y: not (zin and x0 <= x <= x1 and y0 <= y <= y1)
+
+
+class _Neighbours:
+    """Particles on a grid of cells at least ``cut`` wide, for the overlap test
+    (squared minimum-image distance < cut^2, as LAMMPS)."""
+
+    def __init__(self, sim, cut):
+        dom = sim.domain
+        self.dom = dom
+        self.cut2 = cut * cut
+        self.lo = dom.boxlo.tolist()
+        self.prd = dom.prd.tolist()
+        self.per = [bool(dom.periodicity[0]), bool(dom.periodicity[1])]
+        nc = [max(int(p // cut), 1) for p in self.prd]
+        self.nc = [c if c >= 3 else 1 for c in nc]
+        self.cells = {}
+        for x, y in _all_centres(sim).tolist():
+            self.add(x, y)
+
+    def _cell(self, x, y):
+        return tuple(min(max(int((v - lo) / p * c), 0), c - 1) for v, lo, p, c in
+                     zip((x, y), self.lo, self.prd, self.nc))
+
+    def add(self, x, y):
+        self.cells.setdefault(self._cell(x, y), []).append((x, y))
+
+    def close(self, x, y):
+        cx, cy = self._cell(x, y)
+        (nx, ny), (px, py) = self.nc, self.prd
+        for jy in ((cy - 1, cy, cy + 1) if ny > 1 else (cy,)):
+            if self.per[1]:
+                jy %= ny
+            for jx in ((cx - 1, cx, cx + 1) if nx > 1 else (cx,)):
+                if self.per[0]:
+                    jx %= nx
+                for qx, qy in self.cells.get((jx, jy), ()):
+                    dx, dy = x - qx, y - qy
+                    if self.per[0]:
+                        dx -= px * round(dx / px)
+                    if self.per[1]:
+                        dy -= py * round(dy / py)
+                    if dx * dx + dy * dy < self.cut2:
+                        return True
+        return False
 
 
 def _all_centres(sim):
