@@ -107,13 +107,19 @@ def _region(sim, rid):
 
 
 def _bounds(sim, lattice):
-    """The one-rank insertion box: shrunk by EPSILON*L at periodic upper ends,
-    grown at the lower ends, so that a point on a periodic boundary is made once."""
+    """The one-rank insertion box, in box coordinates (lamda for x, y of a
+    triclinic box): on a lattice it is shrunk by EPSILON (times L when
+    orthogonal) at periodic upper ends and grown at the lower ends, so that a
+    point on a periodic boundary is made once, as LAMMPS does."""
     dom = sim.domain
-    lo = np.array([dom.boxlo[0], dom.boxlo[1], dom.zlo])
-    hi = np.array([dom.boxhi[0], dom.boxhi[1], dom.zhi])
-    if lattice:
+    if dom.triclinic:
+        lo, hi = np.array([0.0, 0.0, dom.zlo]), np.array([1.0, 1.0, dom.zhi])
+        eps = np.array([EPSILON, EPSILON, (dom.zhi - dom.zlo) * EPSILON])
+    else:
+        lo = np.array([dom.boxlo[0], dom.boxlo[1], dom.zlo])
+        hi = np.array([dom.boxhi[0], dom.boxhi[1], dom.zhi])
         eps = (hi - lo) * EPSILON
+    if lattice:
         for d in range(3):
             if dom.periodicity[d]:
                 lo[d] -= eps[d]
@@ -121,15 +127,24 @@ def _bounds(sim, lattice):
     return lo, hi
 
 
+def _in_box(sim, x, lo, hi):
+    """Mask of box points x (n, 2) inside [lo, hi) (lamda when triclinic)."""
+    xo = sim.domain.owner_coords(x)
+    return np.all((xo >= lo[:2]) & (xo < hi[:2]), axis=1)
+
+
+def _bbox(dom):
+    """Bounding box of the (possibly tilted) box in box coordinates."""
+    xy = dom.xy if dom.triclinic else 0.0
+    return ([dom.boxlo[0] + min(0.0, xy), dom.boxlo[1], dom.zlo],
+            [dom.boxhi[0] + max(0.0, xy), dom.boxhi[1], dom.zhi])
+
+
 def _lattice_points(sim, lat, region, basistype):
-    if sim.domain.triclinic:
-        raise DemError("create_atoms box|region on a lattice: triclinic boxes are not "
-                       "supported by dem2d")
     lo, hi = _bounds(sim, lattice=True)
-    dom = sim.domain
-    corners = np.array([(x, y, z) for z in (dom.zlo, dom.zhi)
-                        for y in (dom.boxlo[1], dom.boxhi[1])
-                        for x in (dom.boxlo[0], dom.boxhi[0])])
+    blo, bhi = _bbox(sim.domain)
+    corners = np.array([(x, y, z) for z in (blo[2], bhi[2]) for y in (blo[1], bhi[1])
+                        for x in (blo[0], bhi[0])])
     lc = lat.box2lattice(corners)
     cmin, cmax = lc.min(axis=0), lc.max(axis=0)
     ilo = np.trunc(cmin).astype(int) - 1 - (cmin < 0.0)
@@ -140,7 +155,7 @@ def _lattice_points(sim, lat, region, basistype):
     pts = (cells[:, None, :] + lat.basis[None, :, :]).reshape(-1, 3)
     types = np.tile(np.asarray(basistype), len(cells))
     x = lat.lattice2box(pts)
-    keep = np.all((x >= lo) & (x < hi), axis=1)
+    keep = _in_box(sim, x[:, :2], lo, hi) & (x[:, 2] >= lo[2]) & (x[:, 2] < hi[2])
     if region is not None:
         keep &= region.match(x[:, :2]) & _zmatch(region, x[:, 2])
     return x[keep, :2].copy(), types[keep]
@@ -157,8 +172,7 @@ def _single(sim, xone, remap, itype):
     if remap:
         dom.wrap_arrays(x, np.zeros((1, 2), np.int64))
     lo, hi = _bounds(sim, lattice=False)
-    inside = np.all((x[0] >= lo[:2]) & (x[0] < hi[:2])) and lo[2] <= xone[2] < hi[2]
-    if not inside:
+    if not (_in_box(sim, x, lo, hi)[0] and lo[2] <= xone[2] < hi[2]):
         return np.zeros((0, 2)), np.zeros(0, int)
     return x, np.array([itype])
 
@@ -168,13 +182,13 @@ def _random(sim, n, seed, region, overlap, maxtry):
     in the box (narrowed to a side-in block region); a candidate outside the
     region or closer than ``overlap`` to any particle is redrawn."""
     dom = sim.domain
-    if dom.triclinic:
-        raise DemError("create_atoms random: triclinic boxes are not supported by dem2d")
+    if dom.triclinic and overlap is not None:
+        raise DemError("create_atoms random overlap: triclinic boxes are not supported "
+                       "by dem2d")
     rng = RanPark(seed)
     for _ in range(30):
         rng.uniform()
-    lo = [dom.boxlo[0], dom.boxlo[1], dom.zlo]
-    hi = [dom.boxhi[0], dom.boxhi[1], dom.zhi]
+    lo, hi = _bbox(dom)
     if region is not None and region.interior:
         lo = [max(a, b) for a, b in zip(lo, (region.lo[0], region.lo[1], region.zlo))]
         hi = [min(a, b) for a, b in zip(hi, (region.hi[0], region.hi[1], region.zhi))]
@@ -182,6 +196,8 @@ def _random(sim, n, seed, region, overlap, maxtry):
     span = [float(h) - a for a, h in zip(lo, hi)]
     zmid = 0.5 * (dom.zlo + dom.zhi)
     inside = _block_test(region, zmid)
+    if dom.triclinic:                          # candidates must be inside the tilted box
+        inside = _in_tilted(dom, inside)
     near = None if overlap is None else _Neighbours(sim, overlap)
     placed, failed = [], 0
     uniform = rng.uniform
@@ -205,7 +221,18 @@ def _random(sim, n, seed, region, overlap, maxtry):
         sim.warning(f"Only inserted {n - failed} particles out of {n}")
     x = np.array(placed, float).reshape(-1, 2)
     lo_box, hi_box = _bounds(sim, lattice=False)
-    return x[np.all((x >= lo_box[:2]) & (x < hi_box[:2]), axis=1)]
+    return x[_in_box(sim, x, lo_box, hi_box)]
+
+
+def _in_tilted(dom, test):
+    xlo, ylo = float(dom.boxlo[0]), float(dom.boxlo[1])
+    lx, ly, xy = float(dom.prd[0]), float(dom.prd[1]), float(dom.xy)
+
+    def inside(x, y):
+        sy = (y - ylo) / ly
+        sx = (x - xlo - xy * sy) / lx
+        return 0.0 <= sx < 1.0 and 0.0 <= sy < 1.0 and (test is None or test(x, y))
+    return inside
 
 
 def _block_test(region, z):

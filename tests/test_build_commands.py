@@ -143,6 +143,17 @@ velocity g set 0.1 NULL 0 units box
 change_box all x final 0 5 y delta -0.1 0.2 remap units lattice
 change_box all triclinic xy final 0.3
 """,
+    # a tilted box: lattice points and random candidates tested in lamda coordinates
+    "triclinic": """boundary p p p
+lattice hex 0.8 origin 0.1 0.1 0
+region box block 0 5 0 3 -0.5 0.5
+create_box 2 box
+change_box all triclinic xy final 1.7 units box
+create_atoms 1 box
+create_atoms 2 random 40 8181 NULL
+create_atoms 2 single 5.5 0.5 0
+create_atoms 2 single 5.5 2.5 0
+""",
     # copies from unwrapped centres; image flags and IDs as LAMMPS's
     "replicate": """boundary p f p
 lattice sq 1.0
