@@ -1,15 +1,16 @@
-"""``displace_atoms group move dx dy dz | random dx dy dz seed | rotate Px Py Pz Rx Ry Rz theta [units box|lattice]``.
+"""``displace_atoms group STYLE args [units box|lattice]`` — LAMMPS's displace_atoms.
 
-LAMMPS's displace_atoms (distances in lattice spacings by default):
-``move`` shifts every atom of the group; ``random`` shifts each by
-d * (2u - 1) per component, u from the Park generator seeded from
+Styles ``move dx dy dz``, ``ramp ddim dlo dhi dim clo chi``, ``random dx dy dz
+seed``, ``rotate Px Py Pz Rx Ry Rz theta``; distances in lattice spacings by
+default.  ``move`` shifts every atom of the group; ``ramp`` shifts along ddim
+by dlo + f (dhi - dlo), f = (x_dim - clo) / (chi - clo) clipped to [0, 1];
+``random`` shifts each by d * (2u - 1) per component, u from the Park generator seeded from
 (seed, x, y, z) so the result does not depend on the owning rank; ``rotate``
 unwraps the centres with their image flags, turns them by theta degrees about
 P around the z axis (2D: the axis must be along z) and adds theta to each
 rod's orientation (modulo 2 pi, as LAMMPS).  Centres are then wrapped back into
 periodic boxes (image flags updated) and moved to their owners; an atom
-leaving a non-periodic box is an error (``Lost atoms``).  ``ramp`` is refused
-by name.
+leaving a non-periodic box is an error (``Lost atoms``).
 """
 
 import math
@@ -42,7 +43,10 @@ def displace_atoms(sim, args):
         if vals[3] != 0.0 or vals[4] != 0.0 or vals[5] == 0.0:
             raise DemError("Invalid displace_atoms rotate axis for 2d")
     elif style == "ramp":
-        raise a.error("style 'ramp' is not supported by dem2d")
+        vals = [a.choice("ddim", ("x", "y", "z")), a.number("dlo"), a.number("dhi"),
+                a.choice("dim", ("x", "y", "z")), a.number("clo"), a.number("chi")]
+        if vals[0] == "z" or vals[3] == "z":
+            raise a.error("z ramps are not supported by dem2d (2D)")
     else:
         raise a.error(f"unknown style '{style}'")
     scaled = True
@@ -72,6 +76,12 @@ def displace_atoms(sim, args):
             rng.reset(vals[3], (float(atom.x[i, 0]), float(atom.x[i, 1]), 0.0))
             atom.x[i, 0] += dx * 2.0 * (rng.uniform() - 0.5)
             atom.x[i, 1] += dy * 2.0 * (rng.uniform() - 0.5)
+    elif style == "ramp":
+        d, c = "xy".index(vals[0]), "xy".index(vals[3])
+        dlo, dhi = vals[1] * xl[d], vals[2] * xl[d]
+        clo, chi = vals[4] * xl[c], vals[5] * xl[c]
+        frac = np.clip((atom.x[sel, c] - clo) / (chi - clo), 0.0, 1.0)
+        atom.x[sel, d] += dlo + frac * (dhi - dlo)
     else:
         _rotate(sim, sel, vals[0] * xl[0], vals[1] * xl[1], vals[5], vals[6])
     wrap_and_migrate(sim, "displace_atoms")

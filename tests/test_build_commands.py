@@ -143,6 +143,15 @@ velocity g set 0.1 NULL 0 units box
 change_box all x final 0 5 y delta -0.1 0.2 remap units lattice
 change_box all triclinic xy final 0.3
 """,
+    # ramps along x and y, in lattice and box units
+    "ramp": """boundary p f p
+lattice sq 0.7
+region box block 0 6 0 5 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+displace_atoms all ramp x 0.0 1.5 y 1 4
+displace_atoms all ramp y 0.05 0.3 x 0.5 5.0 units box
+""",
     # a tilted box: lattice points and random candidates tested in lamda coordinates
     "triclinic": """boundary p p p
 lattice hex 0.8 origin 0.1 0.1 0
