@@ -9,7 +9,8 @@ LAMMPS's create_atoms for atom style line: every created particle is a point
 ``maxtry N`` (``random``: a candidate closer than D to any particle, periodic
 images included, is redrawn, at most N times, default 1000).  ``mol``,
 ``var``/``set``, ``rotate``, ``subset``, ``ratio``, ``radscale``,
-``meshmode`` are refused by name.
+``meshmode`` are refused by name.  In a tilted (triclinic) box points are
+tested in lamda coordinates, as LAMMPS; ``overlap`` is refused there.
 
 The atoms are found as LAMMPS finds them on one rank (lattice points in k, j,
 i, basis order over the whole box; ``random`` draws three numbers of a Park
