@@ -8,7 +8,7 @@ by dlo + f (dhi - dlo), f = (x_dim - clo) / (chi - clo) clipped to [0, 1];
 (seed, x, y, z) so the result does not depend on the owning rank; ``rotate``
 unwraps the centres with their image flags, turns them by theta degrees about
 P around the z axis (2D: the axis must be along z) and adds theta to each
-rod's orientation (modulo 2 pi, as LAMMPS).  Centres are then wrapped back into
+rod's orientation (modulo 2 pi; +theta even for an axis along -z, as LAMMPS).  Centres are then wrapped back into
 periodic boxes (image flags updated) and moved to their owners; an atom
 leaving a non-periodic box is an error (``Lost atoms``).
 """
@@ -98,4 +98,6 @@ def _rotate(sim, sel, px, py, rz, degrees):
     atom.x[sel, 1] = py + 0.0 + (dy * c + dx * s)
     lines = atom.line[sel]
     lines = lines[lines >= 0]
-    avec.theta[lines] = np.fmod(avec.theta[lines] + angle, 2.0 * math.pi)
+    # LAMMPS adds +theta to rod angles whatever the axis sign (Rz < 0 turns the
+    # centres the other way); kept so scripts give LAMMPS's rods
+    avec.theta[lines] = np.fmod(avec.theta[lines] + math.radians(degrees), 2.0 * math.pi)

@@ -143,6 +143,16 @@ velocity g set 0.1 NULL 0 units box
 change_box all x final 0 5 y delta -0.1 0.2 remap units lattice
 change_box all triclinic xy final 0.3
 """,
+    # rotation about -z: centres turn by -30 degrees, rods by +30 (LAMMPS)
+    "rotate_minus_z": """boundary p p p
+lattice sq 1.0
+region box block 0 4 0 4 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+set atom * length 0.5
+set atom * theta 10
+displace_atoms all rotate 2 2 0 0 0 -2 30
+""",
     # ramps along x and y, in lattice and box units
     "ramp": """boundary p f p
 lattice sq 0.7
