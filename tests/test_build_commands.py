@@ -185,6 +185,17 @@ set atom 3 mol 5 vx 0.3 omega 0 0 1
 set atom 5 image -1 0 0
 replicate 2 3 1
 """,
+    # a tilted box: copies shifted by iy xy, the tilt becomes ny xy
+    "replicate_tilted": """boundary p p p
+lattice sq 1.0
+region box block 0 3 0 2 -0.5 0.5
+create_box 1 box
+create_atoms 1 box
+set atom * length 0.6
+set atom 2 image 1 -1 0
+change_box all triclinic xy final 0.8 units box
+replicate 2 2 1
+""",
     # clear forgets the first scene but keeps variables
     "clear": """boundary p p p
 variable n equal 7
