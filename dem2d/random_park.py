@@ -113,3 +113,23 @@ def geom_seeds(seed, coords):
     h &= 0x7FFFFFF
     h[h == 0] = 1
     return h
+
+
+class RanPark:
+    """One scalar stream, as LAMMPS's ``RanPark`` object (for the commands that
+    draw number by number: ``create_atoms random``, ``set type/fraction``,
+    ``displace_atoms random``)."""
+
+    def __init__(self, seed):
+        check_seed(seed)
+        self.seed = int(seed)
+
+    def uniform(self):
+        self.seed = self.seed * IA % IM       # Schrage's product, exactly
+        return AM * self.seed
+
+    def reset(self, ibase, coord):
+        """Seed from the caller's seed and a point (x, y, z), then 5 warm-up draws."""
+        self.seed = int(geom_seeds(ibase, [coord])[0])
+        for _ in range(GEOM_WARMUP):
+            self.uniform()

@@ -16,3 +16,4 @@ from .dump import gsd as dump_gsd  # noqa: F401
 from .fix import external  # noqa: F401
 from .fix import rigid  # noqa: F401
 from .compute import rigid_local  # noqa: F401
+from . import create_atoms, delete_atoms, displace_atoms, lattice, replicate, reset_atoms, set_command  # noqa: F401

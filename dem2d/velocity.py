@@ -23,6 +23,7 @@ import numpy as np
 from . import random_park
 from .args import Args
 from .errors import DemError
+from .lattice import spacing
 
 WARMUP = 100      # draws LAMMPS discards in loop local
 
@@ -57,6 +58,8 @@ def velocity_command(sim, args):
                     if sim.variable.is_atom_style(name) else sim.variable.compute_equal(name)
             else:
                 value = _num(word, "velocity")
+                if opts["units"] == "lattice":     # constants only, as LAMMPS
+                    value *= spacing(sim)[d]
             if opts["sum"] == "yes":
                 atom.v[:n][sel, d] += value
             else:
