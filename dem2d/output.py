@@ -1,5 +1,7 @@
 """Thermo output and the dump schedule (LAMMPS's Output + Thermo)."""
 
+from . import thermo_layout as layout
+from .args import Args
 from .errors import DemError
 
 HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
@@ -8,16 +10,23 @@ HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
           "spcpu": "S/CPU", "cpuremain": "CPULeft", "part": "Part", "epair": "E_pair", "emol": "E_mol", "evdwl": "E_vdwl",
           "vol": "Volume", "lx": "Lx", "ly": "Ly", "erotate": "E_rot",
           "xy": "Xy", "xlo": "Xlo", "xhi": "Xhi", "ylo": "Ylo", "yhi": "Yhi",
-          "pxx": "Pxx", "pyy": "Pyy", "pxy": "Pxy"}
+          "pxx": "Pxx", "pyy": "Pyy", "pxy": "Pxy", "ebond": "E_bond",
+          "eangle": "E_angle", "edihed": "E_dihed", "eimp": "E_impro",
+          "ecoul": "E_coul", "elong": "E_long"}
 INTEGER = ("step", "elapsed", "atoms", "part")
 EXTENSIVE = ("ke", "pe", "etotal", "epair", "emol", "evdwl", "erotate")
-STYLES = {"one": ["step", "temp", "epair", "emol", "etotal", "press"]}
+NO_TERMS = ("ebond", "eangle", "edihed", "eimp", "ecoul", "elong")   # rods have none
+_TERMS = ["ebond", "eangle", "edihed", "eimp", "evdwl", "ecoul", "elong", "press"]
+STYLES = {"one": ["step", "temp", "epair", "emol", "etotal", "press"],
+          "multi": ["etotal", "ke", "temp", "pe"] + _TERMS,
+          "yaml": ["step", "temp", "ke", "pe"] + _TERMS}
 
 
 class Thermo:
     def __init__(self, sim):
         self.sim = sim
         self.every = 0
+        self.style = "one"
         self.keywords = list(STYLES["one"])
         self.reset_modify()
 
@@ -31,6 +40,7 @@ class Thermo:
         self.format_line = None
         self.temp_id = "thermo_temp"
         self.press_id = "thermo_press"
+        self.layout = self.style if self.style in layout.LAYOUTS else "one"
         self.link_press()
 
     def link_press(self):
@@ -41,21 +51,19 @@ class Thermo:
 
     # ---- commands --------------------------------------------------------
     def set_style(self, args):
-        if not args:
-            raise DemError("Illegal thermo_style command")
-        if args[0] == "one" or args[0] == "multi":
-            if len(args) != 1:
-                raise DemError(f"Illegal thermo_style {args[0]} command")
-            self.keywords = list(STYLES["one"])
-        elif args[0] == "custom":
-            if len(args) < 2:
+        a = Args(args, "thermo_style")
+        style = a.choice("style", ("one", "multi", "yaml", "custom"))
+        if style == "custom":
+            if not a.more():
                 raise DemError("Illegal thermo_style custom command: no keywords")
-            for word in args[1:]:
+            for word in a.remaining():
                 if word not in HEADER and word[:2] not in ("c_", "f_", "v_"):
                     raise DemError(f"Unknown thermo keyword: {word}")
-            self.keywords = list(args[1:])
+            self.keywords = a.remaining()
         else:
-            raise DemError(f"Illegal thermo_style {args[0]}")
+            a.done()
+            self.keywords = list(STYLES[style])
+        self.style = style
         self.reset_modify()
 
     def modify(self, args):
@@ -99,7 +107,9 @@ class Thermo:
                         raise DemError(f"Thermo_modify pressure ID {val} does not "
                                        "compute pressure")
                     self.press_id = val
-            elif key in ("lost/bond", "line", "warn"):
+            elif key == "line":
+                self.layout = Args([val], "thermo_modify").choice("line", layout.LAYOUTS)
+            elif key in ("lost/bond", "warn"):
                 pass
             else:
                 raise DemError(f"Illegal thermo_modify keyword {key}")
@@ -153,6 +163,8 @@ class Thermo:
             return modify.get_compute(self.temp_id).scalar()
         if word == "press":
             return modify.get_compute(self.press_id).scalar()
+        if word in NO_TERMS:
+            return 0.0
         if word in ("ke", "pe", "etotal", "epair", "evdwl", "emol", "erotate"):
             temp = modify.get_compute(self.temp_id)
             value = 0.0
@@ -189,24 +201,39 @@ class Thermo:
         return float(value)
 
     # ---- printing -------------------------------------------------------------
-    def header(self):
-        """Column names centred over LAMMPS's column widths (11 int, 14 float)."""
-        cols = [f"{HEADER.get(w, w):^11}" if w in INTEGER else f"{HEADER.get(w, w):^14}"
-                for w in self.keywords]
-        self.sim.message(" ".join(cols))
+    def fields(self):
+        """The keywords, plus Volume for a changing box unless custom (as LAMMPS)."""
+        deform = any(getattr(f, "style", "") == "deform"
+                     for f in self.sim.modify.fixes.values())
+        if deform and self.style != "custom" and "vol" not in self.keywords:
+            return self.keywords + ["vol"]
+        return self.keywords
 
-    def compute(self):
+    def header(self):
+        """Printed at a run's setup: column names (one), keywords: (yaml), none (multi)."""
+        words = self.fields()
+        text = layout.header(self.layout, [HEADER.get(w, w) for w in words],
+                             [w in INTEGER for w in words])
+        if text is not None:
+            self.sim.message(text)
+
+    def footer(self):
+        text = layout.footer(self.layout)
+        if text is not None:
+            self.sim.message(text)
+
+    def compute(self, first=False):
         sim = self.sim
         self.check_lost()
-        parts = []
-        for k, w in enumerate(self.keywords):
-            value = self.keyword_value(w) if w in HEADER else self.reference_value(w)
-            if w in INTEGER:
-                text = _fmt(self.format_int, int(value), "{:10d} ")
-                parts.append(text if k == 0 else " " + text)
-            else:
-                parts.append(" " + _fmt(self.format_float, value, None))
-        sim.message("".join(parts))
+        words = self.fields()
+        isint = [w in INTEGER for w in words]
+        values = [self.keyword_value(w) if w in HEADER else self.reference_value(w)
+                  for w in words]
+        formats = layout.cell_formats(self.layout, isint, self.format_float,
+                                      self.format_int, self.format_line)
+        cpu = 0.0 if first else sim.update.cpu_value("cpu")
+        sim.message(layout.line(self.layout, [HEADER.get(w, w) for w in words], values,
+                                isint, formats, sim.update.ntimestep, cpu))
         if self.flush:
             sim.flush()
 
@@ -228,18 +255,6 @@ def _yes_no(val, what):
     if val not in ("yes", "no"):
         raise DemError(f"Illegal {what} value {val}: expected yes or no")
     return val == "yes"
-
-
-def _fmt(user, value, default):
-    """LAMMPS's thermo cells: ints right-aligned in 10, floats '% .8g' in 14."""
-    if user:
-        try:
-            return user % value
-        except (TypeError, ValueError):
-            raise DemError(f"Invalid thermo_modify format {user}")
-    if default is None:
-        return f"{'% .8g' % value:<14}"
-    return default.format(value)
 
 
 class Output:
@@ -289,7 +304,9 @@ class Output:
             if dump.due(step):
                 dump.write()
         self.thermo.header()
-        self.thermo.compute()
+        self.thermo.compute(first=True)
+        if self.sim.update.laststep == step:
+            self.thermo.footer()
 
     def write(self, step):
         wrote = False
@@ -299,6 +316,8 @@ class Output:
                 wrote = True
         if step != self.sim.update.firststep and self.thermo_step(step):
             self.thermo.compute()
+            if step == self.sim.update.laststep:
+                self.thermo.footer()
             wrote = True
         if self.restart is not None and self.restart.due(step):
             self.restart.write(self.sim)
