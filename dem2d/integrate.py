@@ -111,6 +111,8 @@ class Verlet:
         comm, neighbor, domain = sim.comm, sim.neighbor, sim.domain
         atom = sim.atom
         for _ in range(nsteps):
+            if update.halt is not None:     # a fix halt fired on the last step
+                break
             update.ntimestep += 1
             step = update.ntimestep
             modify.call("initial_integrate")

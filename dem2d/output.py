@@ -195,7 +195,8 @@ class Thermo:
         value = obj.scalar() if idx is None else obj.vector()[idx - 1]
         ext = getattr(obj, "extensive", False)
         if idx is not None:
-            ext = getattr(obj, "extvector", ext)
+            extlist = getattr(obj, "extlist", None)
+            ext = extlist[idx - 1] if extlist else getattr(obj, "extvector", ext)
         if ext and self.normflag:
             value /= max(sim.atom.natoms, 1)
         return float(value)
@@ -326,7 +327,10 @@ class Output:
         return wrote
 
     def needs_energy(self, step):
-        return self.thermo_step(step)
+        """Thermo steps, and steps a fix samples (print, ave/time, halt)."""
+        return self.thermo_step(step) or any(
+            f.wants_energy(step) for f in self.sim.modify.fixes.values()
+            if hasattr(f, "wants_energy"))
 
     def close(self):
         for dump in self.dumps.values():

@@ -15,6 +15,7 @@ class Update:
         self.atime = 0.0
         self.atimestep = 0
         self.eflag_step = -1
+        self.halt = None            # "soft" or "continue" once a fix halt fired
         self.first_run = True
         self.cpu_start = MPI.Wtime()
         self._last_cpu = (0.0, 0)
@@ -63,6 +64,8 @@ def run_command(sim, args):
     """``run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no] [every M cmds]``."""
     from .integrate import Verlet
     sim.require_box("Run")
+    if sim.update.halt == "soft":       # LAMMPS skips runs after a soft halt
+        return
     if not args:
         raise DemError("Illegal run command: expected number of steps")
     try:
@@ -121,6 +124,10 @@ def run_command(sim, args):
         verlet.setup(n)
         verlet.run(n)
         verlet.cleanup()
+        if update.halt is not None:
+            if update.halt == "continue":
+                update.halt = None
+            break
         if every_cmds:
             for cmd in every_cmds:
                 sim.input.one(cmd)

@@ -40,13 +40,37 @@ def scene(tmp_path_factory):
     return work
 
 
+def workdir(scene, name):
+    """A folder of the scene holding a link to its data file."""
+    d = scene / name
+    d.mkdir(exist_ok=True)
+    if not (d / "data.rods").exists():
+        os.symlink(scene / "data.rods", d / "data.rods")
+    return d
+
+
+def dem2d_error(body, d):
+    """dem2d's one ERROR line for a script that must fail (no traceback)."""
+    proc = run_dem2d(body, str(d), check=False)
+    err = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
+    assert proc.returncode != 0 and len(err) == 1, proc.stderr[-800:]
+    assert "Traceback" not in proc.stderr
+    return err[0]
+
+
+def both_refuse(scene, body):
+    """lmp and dem2d both stop on ``body`` with an error."""
+    d = workdir(scene, "refused")
+    with pytest.raises(RuntimeError):
+        run_lmp(body, str(d))
+    return dem2d_error(body, d)
+
+
 def run_both(scene, name, body, nprocs=(1, 2), lmp_procs=1):
     """Run ``body`` in lmp and dem2d; return the work dirs {"lmp": .., 1: .., 2: ..}."""
     dirs = {}
     for who in ("lmp",) + tuple(nprocs):
-        d = scene / f"{name}-{who}"
-        d.mkdir(exist_ok=True)
-        os.symlink(scene / "data.rods", d / "data.rods")
+        d = workdir(scene, f"{name}-{who}")
         if who == "lmp":
             run_lmp(body, str(d), nprocs=lmp_procs, log_name="log.out")
         else:
@@ -110,17 +134,7 @@ run 0
 @pytest.mark.parametrize("line", ["thermo_style two",
                                   "thermo_modify line two"])
 def test_thermo_style_errors(scene, line):
-    body = HEAD + line + "\n"
-    d = scene / "thermo_err"
-    d.mkdir(exist_ok=True)
-    if not (d / "data.rods").exists():
-        os.symlink(scene / "data.rods", d / "data.rods")
-    with pytest.raises(RuntimeError):
-        run_lmp(body, str(d))
-    proc = run_dem2d(body, str(d), check=False)
-    assert proc.returncode != 0
-    err = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
-    assert len(err) == 1 and "Traceback" not in proc.stderr, proc.stderr
+    both_refuse(scene, HEAD + line + "\n")
 
 
 def sorted_frames(path):
@@ -177,3 +191,106 @@ run 10
     assert "xy xz yz" in ref
     for n in (1, 2):
         same_text(ref, sorted_frames(dirs[n] / "t.dump"), rtol=2e-6)
+
+
+def log_lines(path, pattern):
+    with open(path) as fh:
+        return "\n".join(ln.rstrip("\n") for ln in fh if re.match(pattern, ln))
+
+
+def same_thermo(ref_log, log, rtol=1e-7):
+    """Thermo blocks (one style) equal column by column, to rtol of the column scale."""
+    from lammps_ref import read_thermo
+    tl, td = read_thermo(str(ref_log)), read_thermo(str(log))
+    assert len(tl) == len(td) and tl
+    for a, b in zip(tl, td):
+        assert list(a) == list(b)
+        for key in a:
+            x, y = np.asarray(a[key], float), np.asarray(b[key], float)
+            assert x.shape == y.shape, key
+            assert np.abs(x - y).max() <= rtol * max(np.abs(x).max(), 1e-300), (key, x, y)
+
+
+FIXES = HEAD + """compute k all ke
+compute t all temp
+variable s equal step
+variable e equal pe
+fix p all print 7 "step $s pe ${e} ke $(ke:%.6f)"
+fix p2 all print 5 "v $s" file p2.txt title "my title" screen no
+fix a all ave/time 2 3 10 c_k c_t v_e file a.txt
+fix b all ave/time 5 2 10 c_t mode vector file b.txt ave running
+fix c all ave/time 1 1 5 c_k v_s ave window 3 file c.txt format " %.10g"
+fix d all ave/time 5 1 5 c_t[1] c_k start 20 file d.txt title1 "one" title2 "two"
+thermo 10
+thermo_style custom step pe ke f_a f_a[1] f_a[2] f_c[1] f_c[2] f_b[2] f_d[2]
+variable ks equal ke
+fix h all halt 5 v_ks > 0.3505 error soft
+run 60
+run 10
+"""
+
+
+def test_fix_print_ave_time_halt_soft(scene):
+    body = FIXES.replace("f_a f_a[1]", "f_a[1]")
+    dirs = run_both(scene, "fixes", body)
+    ref = dirs["lmp"]
+    for n in (1, 2):
+        d = dirs[n]
+        for name in ("p2.txt", "a.txt", "b.txt", "c.txt", "d.txt"):
+            text = (ref / name).read_text()
+            assert text.count("\n") > 4
+            same_text(text, (d / name).read_text(), rtol=1e-9)
+        for pattern in (r"step \d+ pe ", r"Fix halt condition"):
+            text = log_lines(ref / "log.out", pattern)
+            assert text
+            same_text(text, log_lines(d / "log.out", pattern), rtol=1e-12)
+        same_thermo(ref / "log.out", d / "log.out")
+        # the soft halt ends the run at step 50 and skips the second run
+        assert (d / "log.out").read_text().count("Setting up Verlet run") == 1
+
+
+def test_fix_halt_continue_and_hard(scene):
+    body = HEAD + """variable s equal step
+thermo 10
+fix h all halt 5 v_s >= 45 error continue
+run 60
+unfix h
+run 7
+fix h all halt 3 v_s >= 60 error hard message no
+run 10
+"""
+    dirs = {who: workdir(scene, f"halt-{who}") for who in ("lmp", 1, 2)}
+    with pytest.raises(RuntimeError):
+        run_lmp(body, str(dirs["lmp"]), log_name="log.out")
+    for n in (1, 2):
+        proc = run_dem2d(body, str(dirs[n]), nprocs=n, args=("-log", "log.out"), check=False)
+        assert proc.returncode != 0
+        err = [ln for ln in (proc.stdout + proc.stderr).splitlines()
+               if ln.startswith("ERROR")]
+        assert len(err) == 1 and "Fix halt condition for fix-id h met on step 60 with " \
+            "value 60" in err[0], proc.stdout[-2000:]
+        same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out")
+        same_text(log_lines(dirs["lmp"] / "log.out", "Fix halt"),
+                  log_lines(dirs[n] / "log.out", "Fix halt"))
+
+
+@pytest.mark.parametrize("line", [
+    "fix a all ave/time 3 2 10 c_thermo_temp",          # Nfreq not a multiple
+    "fix a all ave/time 5 3 10 c_thermo_temp",          # (Nrepeat-1)*Nevery >= Nfreq
+    "fix a all ave/time 5 2 10 c_nope",
+    "fix a all ave/time 5 2 10 c_t[1] mode vector",     # temp has no array
+    "fix h all halt 5 v_nope > 1",
+    "fix h all halt 5 bogus > 1",
+    "fix h all halt 5 tlimit ~ 1",
+    "fix p all print 0 hello",
+])
+def test_fix_errors(scene, line):
+    both_refuse(scene, HEAD + "compute t all temp\n" + line + "\nrun 0\n")
+
+
+def test_fix_ave_time_refuses_what_dem2d_lacks(scene):
+    """LAMMPS accepts ``off`` and ``overwrite``; dem2d names them instead of ignoring."""
+    for key in ("off 1", "overwrite"):
+        body = HEAD + f"fix a all ave/time 5 2 10 c_thermo_temp file x.txt {key}\n"
+        err = dem2d_error(body, workdir(scene, "refused"))
+        assert f"keyword {key.split()[0]} is not supported" in err
