@@ -38,6 +38,8 @@ class Fix:
 class Compute:
     scalar_flag = vector_flag = peratom_flag = False
     extensive = False
+    extra_dof = None            # compute_modify extra/dof (None: the dimension)
+    dynamic_dof = False         # compute_modify dynamic/dof
 
     def __init__(self, sim, cid, group, args):
         self.sim = sim
@@ -116,7 +118,9 @@ class Modify:
     def delete_compute(self, cid):
         if cid not in self.computes:
             raise DemError(f"Could not find compute ID {cid} to delete")
-        del self.computes[cid]
+        comp = self.computes.pop(cid)
+        if hasattr(comp, "release"):    # e.g. per-rod state in atom.extra
+            comp.release()
 
     def get_compute(self, cid):
         if cid not in self.computes:

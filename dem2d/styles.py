@@ -14,3 +14,5 @@ from .compute import contact_local  # noqa: F401
 from .dump import local as dump_local, vtk_local as dump_vtk_local  # noqa: F401
 from .dump import atom as dump_atom, write_dump  # noqa: F401
 from .fix import ave_time, halt, print as fix_print  # noqa: F401
+from .compute import msd  # noqa: F401
+from . import compute_modify  # noqa: F401

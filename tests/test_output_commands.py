@@ -294,3 +294,66 @@ def test_fix_ave_time_refuses_what_dem2d_lacks(scene):
         body = HEAD + f"fix a all ave/time 5 2 10 c_thermo_temp file x.txt {key}\n"
         err = dem2d_error(body, workdir(scene, "refused"))
         assert f"keyword {key.split()[0]} is not supported" in err
+
+
+def test_compute_msd(scene):
+    """All four msd flavours; c_m3 is read twice a step (its average moves once)."""
+    body = HEAD.replace("timestep 0.002", "timestep 0.01") + """group low id < 20
+compute m1 all msd
+compute m2 low msd com yes
+compute m3 all msd average yes
+compute m4 low msd com yes average yes
+thermo 20
+thermo_style custom step c_m1[1] c_m1[2] c_m1[3] c_m1[4] c_m2[4] c_m3[1] c_m3[4] c_m4[2]
+thermo_modify format float %.15g
+run 200
+"""
+    dirs = run_both(scene, "msd", body)
+    for n in (1, 2):
+        same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out", rtol=1e-9)
+
+
+DOF = """compute t2 all temp
+compute t3 all temp
+compute_modify thermo_temp extra/dof 0
+compute_modify t2 dynamic/dof yes extra/dof 3.5
+compute_modify t3 dynamic/dof no extra/dof 1
+thermo 50
+thermo_style custom step atoms temp ke c_t2 c_t3 press
+thermo_modify format float %.15g lost ignore
+"""
+
+
+def test_compute_modify_extra_dof(scene):
+    """extra/dof in temp, ke and press (which take the thermo temp's dof), as lmp."""
+    dirs = run_both(scene, "dof", HEAD + DOF + "run 300\n")
+    for n in (1, 2):
+        same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out", rtol=1e-9)
+
+
+def test_compute_modify_dynamic_dof(scene):
+    """Rods leave through fixed x walls.  Which step a rod is lost on differs
+    between LAMMPS runs on 1 and 2 ranks, so the trajectories are not compared;
+    the dof rules are, in lmp's log and dem2d's alike: thermo temp and t3 keep
+    the count of the run's start (2*48 - extra), t2 recounts (2 N - 3.5)."""
+    body = HEAD.replace("boundary p p p", "boundary f p p").replace(
+        "timestep 0.002", "timestep 0.01") + "velocity all set 0.5 NULL NULL sum yes\n" \
+        + DOF + "run 600\n"
+    dirs = run_both(scene, "dyndof", body)
+    from lammps_ref import read_thermo
+    for who in dirs:
+        t = read_thermo(str(dirs[who] / "log.out"))[0]
+        n0, n = t["Atoms"][0], t["Atoms"]
+        assert n[-1] < n0
+        np.testing.assert_allclose(t["c_t2"] / t["Temp"], 2 * n0 / (2 * n - 3.5), rtol=1e-12)
+        np.testing.assert_allclose(t["c_t3"] / t["Temp"], 2 * n0 / (2 * n0 - 1), rtol=1e-12)
+        # ke = dof k T / 2, normalised by the current count
+        np.testing.assert_allclose(t["KinEng"], t["Temp"] * n0 / n, rtol=1e-12)
+
+
+@pytest.mark.parametrize("line", ["compute_modify t extra 2", "compute_modify t dynamic yes",
+                                  "compute_modify t dynamic/dof maybe",
+                                  "compute_modify t extra/dof", "compute_modify nope extra/dof 2",
+                                  "compute m all msd com maybe", "compute m all msd bogus yes"])
+def test_compute_modify_and_msd_errors(scene, line):
+    both_refuse(scene, HEAD + "compute t all temp\n" + line + "\n")

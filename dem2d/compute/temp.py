@@ -18,14 +18,24 @@ class ComputeTemp(Compute):
             raise DemError("Illegal compute temp command: takes no arguments")
 
     def dof_compute(self):
+        """dof = dim N - extra/dof (compute_modify; the dimension by default) - fix dof."""
         sim = self.sim
         natoms = sim.group.count(self.group)
         dim = sim.dimension
-        self.dof = dim * natoms - dim - sim.modify.extra_dof(self.groupbit)
+        extra = dim if self.extra_dof is None else self.extra_dof
+        self.dof = dim * natoms - extra - sim.modify.extra_dof(self.groupbit)
         self.tfactor = (sim.mvv2e / (self.dof * sim.boltz)) if self.dof > 0 else 0.0
 
-    def scalar(self):
+    def init(self):
         self.dof_compute()
+
+    def refresh_dof(self):
+        """Recount the group each time with ``dynamic/dof yes``, else once a run (LAMMPS)."""
+        if self.dynamic_dof or getattr(self, "dof", None) is None:
+            self.dof_compute()
+
+    def scalar(self):
+        self.refresh_dof()
         atom = self.sim.atom
         n = atom.nlocal
         sel = self.local_mask()

@@ -44,7 +44,7 @@ class ComputeTempDeform(ComputeTemp):
         return (atom.v[:n] - self.velocity_bias())[sel], atom.rmass[:n][sel]
 
     def scalar(self):
-        self.dof_compute()
+        self.refresh_dof()
         v, m = self._thermal()
         local = float(np.sum(m * np.einsum("ij,ij->i", v, v)))
         return self.sim.world.allreduce(local) * self.tfactor
