@@ -17,3 +17,7 @@ from .fix import external  # noqa: F401
 from .fix import rigid  # noqa: F401
 from .compute import rigid_local  # noqa: F401
 from . import create_atoms, delete_atoms, displace_atoms, lattice, replicate, reset_atoms, set_command  # noqa: F401
+from .dump import atom as dump_atom, write_dump  # noqa: F401
+from .fix import ave_time, halt, print as fix_print  # noqa: F401
+from .compute import msd  # noqa: F401
+from . import compute_modify  # noqa: F401
