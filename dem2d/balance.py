@@ -17,23 +17,10 @@ owned rods.
 import numpy as np
 from mpi4py import MPI
 
+from .args import integer, number
 from .errors import DemError
 from .modify import Fix
 from .registry import register
-
-
-def _float(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal {what} value {word}")
-
-
-def _int(word, what):
-    try:
-        return int(word)
-    except ValueError:
-        raise DemError(f"Illegal {what} value {word}")
 
 
 def parse_styles(sim, args, what, allow_set=True):
@@ -50,7 +37,7 @@ def parse_styles(sim, args, what, allow_set=True):
                 i += 2
                 continue
             n = grid[d] - 1
-            vals = [_float(w, what) for w in args[i + 1:i + 1 + n]]
+            vals = [number(w, f"{word} fraction", what) for w in args[i + 1:i + 1 + n]]
             if len(vals) != n:
                 raise DemError(f"Illegal {what} command: {word} needs uniform or "
                                f"{n} fractions")
@@ -71,8 +58,8 @@ def parse_styles(sim, args, what, allow_set=True):
                 if "z" in dimstr:
                     raise DemError("Cannot balance in z dimension for 2d simulation")
                 raise DemError(f"Illegal {what} shift dimension string {dimstr}")
-            niter = _int(args[i + 2], what)
-            stop = _float(args[i + 3], what)
+            niter = integer(args[i + 2], "shift Niter", what)
+            stop = number(args[i + 3], "shift stopthresh", what)
             if niter <= 0:
                 raise DemError(f"Illegal {what} command: Niter must be > 0")
             if stop < 1.0:
@@ -183,7 +170,7 @@ def balance_command(sim, args):
         raise DemError("Balance command before atom style is defined")
     if not args:
         raise DemError("Illegal balance command")
-    thresh = _float(args[0], "balance")
+    thresh = number(args[0], "thresh", "balance")
     if thresh < 1.0:
         raise DemError("Illegal balance command: thresh must be >= 1.0")
     ops = parse_styles(sim, args[1:], "balance")
@@ -220,10 +207,10 @@ class FixBalance(Fix):
         super().__init__(sim, fid, group, args)
         if len(args) < 3:
             raise DemError("Illegal fix balance command: Nfreq thresh style args")
-        self.nfreq = _int(args[0], "fix balance")
+        self.nfreq = integer(args[0], "Nfreq", "fix balance")
         if self.nfreq < 0:
             raise DemError("Illegal fix balance command: Nfreq must be >= 0")
-        self.thresh = _float(args[1], "fix balance")
+        self.thresh = number(args[1], "thresh", "fix balance")
         if self.thresh < 1.0:
             raise DemError("Illegal fix balance command: thresh must be >= 1.0")
         self.ops = parse_styles(sim, args[2:], "fix balance", allow_set=False)

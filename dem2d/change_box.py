@@ -23,17 +23,11 @@ dimension to non-periodic resets its image flags, as LAMMPS.
 
 import numpy as np
 
+from .args import number
 from .errors import DemError
 
 DIM_STYLES = {"final": 2, "delta": 2, "scale": 1, "volume": 0}
 TILT_STYLES = {"final": 1, "delta": 1}
-
-
-def _number(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal change_box {what} value: {word}")
 
 
 def _parse(args):
@@ -52,7 +46,8 @@ def _parse(args):
             nv = DIM_STYLES[style]
             if i + 2 + nv > len(args):
                 raise DemError(f"Illegal change_box {word} command: missing argument(s)")
-            vals = [_number(w, f"{word} {style}") for w in args[i + 2:i + 2 + nv]]
+            vals = [number(w, f"{word} {style}", "change_box")
+                    for w in args[i + 2:i + 2 + nv]]
             if style == "volume":
                 prev = ops[-1] if ops else None
                 if prev is None or prev[0] != "dim" or prev[2] == "volume" or \
@@ -66,7 +61,7 @@ def _parse(args):
             if i + 2 >= len(args) or args[i + 1] not in TILT_STYLES:
                 raise DemError("Illegal change_box xy command: expected final T or "
                                "delta DT")
-            ops.append(("tilt", args[i + 1], _number(args[i + 2], "xy")))
+            ops.append(("tilt", args[i + 1], number(args[i + 2], "xy", "change_box")))
             i += 3
         elif word == "boundary":
             if i + 4 > len(args):

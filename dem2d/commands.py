@@ -4,6 +4,7 @@ Registered by LAMMPS keyword; the input reader looks them up by name.
 """
 
 from . import units as _units
+from .args import integer, number
 from .change_box import change_box
 from .create_box import create_box
 from .dump import dump_command, dump_modify, undump
@@ -56,11 +57,10 @@ def _atom_modify(sim, args):
     while i < len(args):
         key = args[i]
         if key == "sort":
-            try:
-                sim.atom.sortfreq = int(args[i + 1])
-                sim.atom.sortbin = float(args[i + 2])
-            except (IndexError, ValueError):
+            if i + 2 >= len(args):
                 raise DemError("Illegal atom_modify sort command: needs Nfreq binsize")
+            sim.atom.sortfreq = integer(args[i + 1], "sort Nfreq", "atom_modify")
+            sim.atom.sortbin = number(args[i + 2], "sort binsize", "atom_modify")
             if sim.atom.sortfreq < 0 or sim.atom.sortbin < 0:
                 raise DemError("Illegal atom_modify sort values: must be >= 0")
             i += 3

@@ -1,5 +1,6 @@
 """``create_box N region-ID`` and the box setup shared with read_data."""
 
+from .args import integer
 from .errors import DemError
 
 
@@ -18,12 +19,7 @@ def create_box(sim, args):
         raise DemError("Cannot create_box after simulation box is defined")
     if len(args) < 2:
         raise DemError("Illegal create_box command: expected N region-ID")
-    try:
-        ntypes = int(args[0])
-    except ValueError:
-        raise DemError(f"Illegal create_box number of types {args[0]}")
-    if ntypes < 1:
-        raise DemError("Illegal create_box number of types: must be >= 1")
+    ntypes = integer(args[0], "number of types", "create_box", lo=1)
     region = sim.domain.regions.get(args[1])
     if region is None:
         raise DemError(f"Create_box region {args[1]} does not exist")

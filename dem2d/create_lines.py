@@ -29,22 +29,16 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from .args import integer, number
 from .errors import DemError
 from .kernels import create_lines as kernel
-
-
-def _number(word, what, kind=float):
-    try:
-        return kind(word)
-    except ValueError:
-        raise DemError(f"Illegal create_lines {what}: '{word}'")
 
 
 def parse(args):
     if len(args) < 1:
         raise DemError("Illegal create_lines command: expected N type T length L "
                        "thickness D density RHO seed S")
-    opts = dict(n=_number(args[0], "N", int), type=None, lmin=None, lmax=None,
+    opts = dict(n=integer(args[0], "N", "create_lines"), type=None, lmin=None, lmax=None,
                 thickness=None, density=None, region=None, seed=None, overlap=False,
                 arrange="random")
     i = 1
@@ -58,20 +52,20 @@ def parse(args):
         if len(vals) < need[key]:
             raise DemError(f"Illegal create_lines {key}: missing value")
         if key == "type":
-            opts["type"] = _number(vals[0], "type", int)
+            opts["type"] = integer(vals[0], "type", "create_lines")
         elif key == "length":
-            opts["lmin"] = opts["lmax"] = _number(vals[0], "length")
+            opts["lmin"] = opts["lmax"] = number(vals[0], "length", "create_lines")
         elif key == "dist":
             if vals[0] != "uniform":
                 raise DemError("Illegal create_lines dist: only 'uniform LMIN LMAX'")
-            opts["lmin"] = _number(vals[1], "dist LMIN")
-            opts["lmax"] = _number(vals[2], "dist LMAX")
+            opts["lmin"] = number(vals[1], "dist LMIN", "create_lines")
+            opts["lmax"] = number(vals[2], "dist LMAX", "create_lines")
         elif key in ("thickness", "density"):
-            opts[key] = _number(vals[0], key)
+            opts[key] = number(vals[0], key, "create_lines")
         elif key == "region":
             opts["region"] = vals[0]
         elif key == "seed":
-            opts["seed"] = _number(vals[0], "seed", int)
+            opts["seed"] = integer(vals[0], "seed", "create_lines")
         elif key == "overlap":
             if vals[0] not in ("yes", "no"):
                 raise DemError("Illegal create_lines overlap: yes or no")

@@ -1,7 +1,5 @@
 """Force: the pair style and the newton setting (LAMMPS's Force)."""
 
-import math
-
 import numpy as np
 
 from .errors import DemError
@@ -95,13 +93,3 @@ class Pair:
             for j in range(i, self.ntypes + 1):
                 if not self.setflag[i, j]:
                     raise DemError("All pair coeffs are not set")
-
-    @staticmethod
-    def number(word, what):
-        try:
-            value = float(word)
-        except ValueError:
-            raise DemError(f"Expected a number for {what}, got '{word}'")
-        if not math.isfinite(value):
-            raise DemError(f"Expected a finite number for {what}, got '{word}'")
-        return value

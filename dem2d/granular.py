@@ -31,6 +31,7 @@ somewhat higher than requested.
 
 import math
 
+from .args import number
 from .errors import DemError
 
 HOOKE, HOOKE_HISTORY, HERTZ_HISTORY = 0, 1, 2
@@ -63,14 +64,14 @@ class GranModel:
                 raise DemError(f"Illegal {what} command: unknown damping model "
                                f"{args[-1]} (dem2d has coeff_restitution)")
             del args[-2:]
-            self.restitution = _number(args[2], "coefficient of restitution", what) \
+            self.restitution = number(args[2], "coefficient of restitution", what) \
                 if len(args) > 2 else None
         if len(args) not in (6, 7) or (len(args) == 7 and args[6] != "limit_damping"):
             raise DemError(f"Illegal {what} command: expected Kn Kt gamma_n gamma_t "
                            "xmu dampflag [limit_damping] [damping coeff_restitution]")
-        self.kn = _number(args[0], "Kn", what)
+        self.kn = number(args[0], "Kn", what)
         self.kt = 2.0 / 7.0 * self.kn if args[1] == "NULL" else \
-            _number(args[1], "Kt", what)
+            number(args[1], "Kt", what)
         self.zeta, self.ratio = 0.0, 0.0
         if self.restitution is not None:
             e = self.restitution
@@ -80,12 +81,12 @@ class GranModel:
             self.zeta = restitution_damping(e, self.hertz)
             self.gamman = 0.0
             self.ratio = 0.5 if args[3] == "NULL" else 0.0
-            self.gammat = 0.0 if args[3] == "NULL" else _number(args[3], "gamma_t", what)
+            self.gammat = 0.0 if args[3] == "NULL" else number(args[3], "gamma_t", what)
         else:
-            self.gamman = _number(args[2], "gamma_n", what)
+            self.gamman = number(args[2], "gamma_n", what)
             self.gammat = 0.5 * self.gamman if args[3] == "NULL" else \
-                _number(args[3], "gamma_t", what)
-        self.xmu = _number(args[4], "xmu", what)
+                number(args[3], "gamma_t", what)
+        self.xmu = number(args[4], "xmu", what)
         try:
             self.dampflag = int(args[5])
         except ValueError:
@@ -130,16 +131,6 @@ def restitution_damping(e, hertz):
     log_e = math.log(e)
     beta = -log_e / math.sqrt(math.pi ** 2 + log_e ** 2)
     return math.sqrt(5.0) * beta if hertz else 2.0 * beta
-
-
-def _number(word, name, what):
-    try:
-        value = float(word)
-    except ValueError:
-        raise DemError(f"Illegal {what} command: {name} must be a number, got '{word}'")
-    if not math.isfinite(value):
-        raise DemError(f"Illegal {what} command: {name} must be finite, got '{word}'")
-    return value
 
 
 def report_contact_time(sim, label, tc, overdamped, detail):

@@ -12,6 +12,7 @@ the script itself and runs the same commands, so nothing here communicates.
 import os
 
 from . import registry
+from .args import yes_no
 from .errors import DemError
 
 _QUOTES = ('"""', '"', "'")  # longest first, so """ is not taken for "
@@ -75,12 +76,6 @@ def _read_lines(path):
             return f.read().splitlines()
     except OSError as exc:
         raise DemError(f"Cannot open input script {path}: {exc.strerror}") from None
-
-
-def _yes_no(command, key, value):
-    if value not in ("yes", "no"):
-        raise DemError(f"Illegal {command} command: {key} must be yes or no")
-    return value == "yes"
 
 
 class _ScriptFile:
@@ -328,9 +323,9 @@ class Input:
             if key in ("file", "append"):
                 path, mode = value, "w" if key == "file" else "a"
             elif key == "screen":
-                screen = _yes_no("print", key, value)
+                screen = yes_no(value, key, "print")
             elif key == "universe":
-                _yes_no("print", key, value)  # one partition: nothing extra to do
+                yes_no(value, key, "print")  # one partition: nothing extra to do
             else:
                 raise DemError(f"Illegal print command: unknown keyword {key}")
         self.sim.message(text, screen=screen, log=True)

@@ -59,6 +59,7 @@ class Verlet:
         if hasattr(sim.force.pair, "report_overlaps"):
             sim.force.pair.report_overlaps()
         sim.modify.setup()
+        self.check_finite(update.ntimestep)     # after the fixes' post_force
         if restart is not None:
             restart.finish()
         mem = (sim.atom.avec.memory_usage() + sim.neighbor.memory_usage()
@@ -91,7 +92,6 @@ class Verlet:
         if sim.force.newton_pair:
             sim.comm.reverse_comm()
             sim.timer.stamp("Comm")
-        self.check_finite(step)
 
     def check_finite(self, step):
         """Stop with the step and rod id when a force or torque is NaN or infinite."""
@@ -134,6 +134,7 @@ class Verlet:
                 timer.stamp("Comm")
             self.force_compute(step)
             modify.call("post_force")
+            self.check_finite(step)
             modify.call("final_integrate")
             modify.call("end_of_step")
             timer.stamp("Modify")

@@ -10,6 +10,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from .args import integer, number
 from .errors import DemError
 from .kernels import neighbor as kn
 from .kernels.geometry import rod_ends
@@ -48,12 +49,9 @@ class Neighbor:
     def set(self, args):
         if len(args) != 2:
             raise DemError("Illegal neighbor command: expected skin and style")
-        try:
-            self.skin = float(args[0])
-        except ValueError:
-            raise DemError(f"Illegal neighbor skin {args[0]}")
-        if not 0 <= self.skin < math.inf:
-            raise DemError("Invalid neighbor skin: must be >= 0 and finite")
+        self.skin = number(args[0], "skin", "neighbor")
+        if self.skin < 0:
+            raise DemError("Invalid neighbor skin: must be >= 0")
         if args[1] not in ("bin", "nsq"):
             raise DemError(f"Unknown neighbor style {args[1]}")
         self.style = args[1]
@@ -81,10 +79,8 @@ class Neighbor:
     def delay_every(self, key, vals):
         if not vals:
             raise DemError(f"Illegal neigh_modify {key}: missing value")
-        try:
-            value = float(vals[0]) if key == "binsize" else int(vals[0])
-        except ValueError:
-            raise DemError(f"Illegal neigh_modify {key} value {vals[0]}")
+        parse = number if key == "binsize" else integer
+        value = parse(vals[0], key, "neigh_modify")
         if key == "delay":
             if value < 0:
                 raise DemError("Illegal neigh_modify delay: must be >= 0")
@@ -104,10 +100,9 @@ class Neighbor:
             self.exclude_groups.append(args[i + 1])
             return i + 2
         if kind == "type":
-            try:
-                a, b = int(args[i + 1]), int(args[i + 2])
-            except (IndexError, ValueError):
+            if i + 2 >= len(args):
                 raise DemError("Illegal neigh_modify exclude type: needs two types")
+            a, b = (integer(w, "exclude type", "neigh_modify") for w in args[i + 1:i + 3])
             self.exclude_types.append((a, b))
             return i + 3
         if kind == "none":

@@ -1,5 +1,6 @@
 """Thermo output and the dump schedule (LAMMPS's Output + Thermo)."""
 
+from .args import integer, yes_no
 from .errors import DemError
 
 HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
@@ -66,9 +67,9 @@ class Thermo:
             if val is None:
                 raise DemError(f"Illegal thermo_modify {key}: missing value")
             if key == "norm":
-                self.normuser = _yes_no(val, "thermo_modify norm")
+                self.normuser = yes_no(val, "norm", "thermo_modify")
             elif key == "flush":
-                self.flush = _yes_no(val, "thermo_modify flush")
+                self.flush = yes_no(val, "flush", "thermo_modify")
             elif key == "lost":
                 if val not in ("error", "warn", "ignore"):
                     raise DemError("Illegal thermo_modify lost value")
@@ -224,12 +225,6 @@ class Thermo:
         sim.warning(f"Lost atoms: original {before} current {now}")
 
 
-def _yes_no(val, what):
-    if val not in ("yes", "no"):
-        raise DemError(f"Illegal {what} value {val}: expected yes or no")
-    return val == "yes"
-
-
 def _fmt(user, value, default):
     """LAMMPS's thermo cells: ints right-aligned in 10, floats '% .8g' in 14."""
     if user:
@@ -266,12 +261,7 @@ class Output:
     def set_thermo_every(self, args):
         if len(args) != 1:
             raise DemError("Illegal thermo command: expected N")
-        try:
-            n = int(args[0])
-        except ValueError:
-            raise DemError(f"Illegal thermo value {args[0]}")
-        if n < 0:
-            raise DemError("Illegal thermo value: must be >= 0")
+        n = integer(args[0], "N", "thermo", lo=0)
         self.thermo.every = n
 
     # ---- schedule ---------------------------------------------------------------

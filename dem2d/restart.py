@@ -62,6 +62,7 @@ import time
 import numpy as np
 from mpi4py import MPI
 
+from .args import integer
 from .atom_vec_line import FIELDS_RESTART, layout
 from .errors import DemError
 from .files import remove_quietly, temporary_name
@@ -435,12 +436,7 @@ class RestartSchedule:
 def restart_command(sim, args):
     if not args:
         raise DemError("Illegal restart command: expected N FILE [FILE2]")
-    try:
-        every = int(args[0])
-    except ValueError:
-        raise DemError(f"Illegal restart frequency {args[0]}")
-    if every < 0:
-        raise DemError("Illegal restart frequency: must be >= 0")
+    every = integer(args[0], "frequency", "restart", lo=0)
     if every == 0:
         if len(args) != 1:
             raise DemError("Illegal restart command: restart 0 takes no file")

@@ -2,6 +2,7 @@
 
 from mpi4py import MPI
 
+from .args import integer, number
 from .errors import DemError
 
 
@@ -22,10 +23,7 @@ class Update:
     def set_timestep(self, args):
         if len(args) != 1:
             raise DemError("Illegal timestep command: expected one value")
-        try:
-            dt = float(args[0])
-        except ValueError:
-            raise DemError(f"Illegal timestep value {args[0]}")
+        dt = number(args[0], "timestep value", "timestep")
         if not dt > 0:
             raise DemError("Timestep must be > 0")
         # keep elapsed time continuous across a change of dt
@@ -36,10 +34,7 @@ class Update:
     def reset_timestep(self, args):
         if len(args) != 1:
             raise DemError("Illegal reset_timestep command")
-        try:
-            step = int(args[0])
-        except ValueError:
-            raise DemError(f"Illegal reset_timestep value {args[0]}")
+        step = integer(args[0], "timestep value", "reset_timestep")
         if step < 0:
             raise DemError("Timestep must be >= 0")
         self.ntimestep = self.atimestep = step

@@ -16,6 +16,7 @@ import re
 
 import numpy as np
 
+from .args import integer, number
 from .errors import DemError
 
 # Bare words that name per-atom quantities (``sim.atom.peratom``) in atom-style formulas.
@@ -361,14 +362,6 @@ class _Var:
         return str(value).zfill(self.pad) if self.style == "loop" else value
 
 
-def _int(word, style):
-    try:
-        return int(word)
-    except ValueError:
-        raise DemError(f"Expected integer in variable {style} command, "
-                       f"got '{word}'") from None
-
-
 def _one_arg(style, rest):
     if len(rest) != 1:
         raise DemError(f"Illegal variable {style} command: expected one "
@@ -417,17 +410,13 @@ class Variable:
             return _Var(style, _one_arg(style, rest))
         if style == "internal":
             word = _one_arg(style, rest)
-            try:
-                return _Var("internal", float(word))
-            except ValueError:
-                raise DemError(f"Expected number in variable internal command, "
-                               f"got '{word}'") from None
+            return _Var("internal", number(word, "value", "variable internal"))
         raise DemError(f"Unknown variable style: {style}")
 
     @staticmethod
     def _loop(rest):
         pad = bool(rest) and rest[-1] == "pad"
-        bounds = [_int(w, "loop") for w in (rest[:-1] if pad else rest)]
+        bounds = [integer(w, "loop bound", "variable loop") for w in (rest[:-1] if pad else rest)]
         if len(bounds) == 1:
             bounds.insert(0, 1)
         if len(bounds) != 2:

@@ -7,6 +7,7 @@ streams cannot be reproduced; everything else matches).
 
 import numpy as np
 
+from .args import integer, number
 from .errors import DemError
 
 
@@ -22,8 +23,8 @@ def velocity_command(sim, args):
     if style == "create":
         if len(args) < 4:
             raise DemError("Illegal velocity create command: needs T and seed")
-        temp = _num(args[2], "temperature")
-        seed = int(_num(args[3], "seed"))
+        temp = number(args[2], "temperature", "velocity")
+        seed = integer(args[3], "seed", "velocity")
         if temp < 0 or seed <= 0:
             raise DemError("Illegal velocity create: T must be >= 0 and seed > 0")
         opts = _options(args[4:], dict(dist="uniform", sum="no", mom="yes", rot="no",
@@ -42,7 +43,7 @@ def velocity_command(sim, args):
                 value = sim.variable.compute_atom(name)[sel] \
                     if sim.variable.is_atom_style(name) else sim.variable.compute_equal(name)
             else:
-                value = _num(word, "velocity")
+                value = number(word, "velocity", "velocity")
             if opts["sum"] == "yes":
                 atom.v[:n][sel, d] += value
             else:
@@ -57,16 +58,9 @@ def velocity_command(sim, args):
     elif style == "scale":
         if len(args) < 3:
             raise DemError("Illegal velocity scale command")
-        scale(sim, sel, _num(args[2], "temperature"))
+        scale(sim, sel, number(args[2], "temperature", "velocity"))
     else:
         raise DemError(f"Illegal velocity style {style}")
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Expected a number for velocity {what}, got '{word}'")
 
 
 def _options(words, defaults):

@@ -49,12 +49,12 @@ CASES = {
     "unknown_atom_style": ("units lj\ndimension 2\natom_style sphere\n", None, "Unknown atom style", "in.bad:3"),
     "pair_style_no_args": (READ + "pair_style line/lj\n", GOOD_DATA, "expected one cutoff", "in.bad:6"),
     "pair_coeff_wrong_count": (READ + "pair_style line/lj 2.5\npair_coeff * * 1 1\n", GOOD_DATA, "Incorrect args for pair coefficients", "in.bad:7"),
-    "pair_coeff_not_number": (READ + "pair_style line/lj 2.5\npair_coeff * * 1 1 x 1 2.5\n", GOOD_DATA, "Expected a number", "in.bad:7"),
+    "pair_coeff_not_number": (READ + "pair_style line/lj 2.5\npair_coeff * * 1 1 x 1 2.5\n", GOOD_DATA, "Illegal pair_coeff command: expected a number for coefficient, got 'x'", "in.bad:7"),
     "pair_coeff_type_range": (READ + "pair_style line/lj 2.5\npair_coeff 1 3 1 1 1 1 2.5\n", GOOD_DATA, "out of bounds", "in.bad:7"),
     "pair_coeff_before_style": (READ + "pair_coeff * * 1 1 1 1 2.5\n", GOOD_DATA, "Pair_coeff command without a pair style", "in.bad:6"),
     "pair_coeffs_missing": (READ + "pair_style line/lj 2.5\nfix 1 all nve/line\nrun 1\n", GOOD_DATA, "All pair coeffs are not set", "in.bad:8"),
     "negative_timestep": (HEAD + "timestep -0.1\n", None, "Timestep must be > 0", "in.bad:5"),
-    "timestep_not_number": (HEAD + "timestep abc\n", None, "Illegal timestep value", "in.bad:5"),
+    "timestep_not_number": (HEAD + "timestep abc\n", None, "Illegal timestep command: expected a number for timestep value, got 'abc'", "in.bad:5"),
     "run_before_box": (HEAD + "run 10\n", None, "Run command before simulation box", "in.bad:5"),
     "run_not_integer": (PAIR + "run 1.5\n", GOOD_DATA, "expected an integer", "in.bad:8"),
     "fix_before_box": (HEAD + "fix 1 all nve/line\n", None, "Fix command before simulation box", "in.bad:5"),
@@ -73,10 +73,10 @@ CASES = {
     "dump_bad_field": (READ + "dump 1 all custom 10 d.txt id nope\n", GOOD_DATA, "Invalid attribute nope", "in.bad:6"),
     "velocity_bad_style": (READ + "velocity all spin 1\n", GOOD_DATA, "Illegal velocity style spin", "in.bad:6"),
     "neighbor_negative_skin": (HEAD + "neighbor -1 bin\n", None, "Invalid neighbor skin", "in.bad:5"),
-    "neighbor_infinite_skin": (HEAD + "neighbor 1e400 bin\n", None, "Invalid neighbor skin", "in.bad:5"),
-    "pair_style_infinite_cutoff": (READ + "pair_style line/lj 1e400\n", GOOD_DATA, "Expected a finite number for pair_style line/lj cutoff", "in.bad:6"),
+    "neighbor_infinite_skin": (HEAD + "neighbor 1e400 bin\n", None, "Illegal neighbor command: skin must be a finite number", "in.bad:5"),
+    "pair_style_infinite_cutoff": (READ + "pair_style line/lj 1e400\n", GOOD_DATA, "Illegal pair_style line/lj command: cutoff must be a finite number", "in.bad:6"),
     "comm_modify_infinite_cutoff": (HEAD + "comm_modify cutoff inf\n", None, "Invalid cutoff in comm_modify command", "in.bad:5"),
-    "pair_gran_infinite_kn": (READ + "pair_style line/gran/hooke 1e400 NULL 1 NULL 0 0\n", GOOD_DATA, "must be finite", "in.bad:6"),
+    "pair_gran_infinite_kn": (READ + "pair_style line/gran/hooke 1e400 NULL 1 NULL 0 0\n", GOOD_DATA, "Kn must be a finite number, got '1e400'", "in.bad:6"),
     "processors_mismatch": (HEAD + "processors 3 1\nread_data data.rods\n", GOOD_DATA, "does not match", "in.bad:6"),
     # data file problems are reported at the data file's line
     "data_inconsistent_line": (READ, data_with("1 3 5 7 5", "1 3 6 7 6"), "Inconsistent line segment", "data.rods:18"),
@@ -256,5 +256,30 @@ CASES.update(WALL_CASES)
 
 @pytest.mark.parametrize("name", sorted(WALL_CASES))
 def test_moving_wall_and_restitution_errors(tmp_path, name):
+    message, where = setup_case(tmp_path, name)
+    check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)
+
+
+# Non-finite numbers are refused where they are parsed, naming the command (line 6,
+# or 5 without a data file); a non-finite force from a post_force fix is caught
+# after the fix has run (the fix runs after the pair's check point).
+NONFINITE_CASES = {
+    "gravity_inf": (READ + "fix g all gravity inf vector 0 -1 0\n", GOOD_DATA, "Illegal fix gravity command: magnitude must be a finite number, got 'inf'", "in.bad:6"),
+    "gravity_vector_nan": (READ + "fix g all gravity 1 vector nan -1 0\n", GOOD_DATA, "Illegal fix gravity command: vector component must be a finite number", "in.bad:6"),
+    "viscous_nan": (READ + "fix v all viscous nan\n", GOOD_DATA, "Illegal fix viscous command: gamma must be a finite number, got 'nan'", "in.bad:6"),
+    "velocity_set_nan": (READ + "velocity all set nan 0 0\n", GOOD_DATA, "Illegal velocity command: velocity must be a finite number, got 'nan'", "in.bad:6"),
+    "deform_final_nan": (READ + "fix d all deform 1 x final 0 nan\n", GOOD_DATA, "Illegal fix deform command: x final must be a finite number, got 'nan'", "in.bad:6"),
+    "timestep_inf": (HEAD + "timestep inf\n", None, "Illegal timestep command: timestep value must be a finite number, got 'inf'", "in.bad:5"),
+    "neighbor_nan": (HEAD + "neighbor nan bin\n", None, "Illegal neighbor command: skin must be a finite number, got 'nan'", "in.bad:5"),
+    "langevin_inf": (READ + "fix l all langevin 1 1 inf 5\n", GOOD_DATA, "Illegal fix langevin command: damp must be a finite number", "in.bad:6"),
+    "wall_gran_position_inf": (GRAN + WALL.format(walls="-inf NULL"), GOOD_DATA, "Illegal fix wall/gran command: yplane position must be a finite number", "in.bad:8"),
+    "variable_internal_nan": (HEAD + "variable a internal nan\n", None, "Illegal variable internal command: value must be a finite number", "in.bad:5"),
+    "post_force_nonfinite": (PAIR + "variable g equal 1e200*1e200\nfix g all gravity v_g vector 0 -1 0\nfix 1 all nve/line\nrun 1\n", GOOD_DATA, "Non-finite force or torque on atom 1 at step 0", "in.bad:11"),
+}
+CASES.update(NONFINITE_CASES)
+
+
+@pytest.mark.parametrize("name", sorted(NONFINITE_CASES))
+def test_nonfinite_input_errors(tmp_path, name):
     message, where = setup_case(tmp_path, name)
     check_one_error(run(["in.bad", "-log", "none"], tmp_path), message, where)

@@ -1,5 +1,6 @@
 """Dump styles and the dump, dump_modify and undump commands."""
 
+from ..args import integer
 from ..errors import DemError
 from ..registry import lookup
 
@@ -12,12 +13,7 @@ def dump_command(sim, args):
     if did in sim.output.dumps:
         raise DemError(f"Reuse of dump ID {did}")
     sim.group.find(group)
-    try:
-        every = int(args[3])
-    except ValueError:
-        raise DemError(f"Illegal dump frequency {args[3]}")
-    if every <= 0:
-        raise DemError("Illegal dump frequency: must be > 0")
+    every = integer(args[3], "frequency", "dump", lo=1)
     cls = lookup("dump", style)
     sim.output.dumps[did] = cls(sim, did, group, every, args[4], args[5:])
 

@@ -25,19 +25,13 @@ import math
 
 import numpy as np
 
+from ..args import integer, number
 from ..errors import DemError
 from ..modify import Fix
 from ..registry import register
 
 DIM_STYLES = {"final": 2, "delta": 2, "scale": 1, "vel": 1, "erate": 1, "trate": 1}
 TILT_STYLES = {"final": 1, "delta": 1, "vel": 1, "erate": 1, "trate": 1}
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix deform {what}: {word}")
 
 
 @register("fix", "deform")
@@ -48,12 +42,7 @@ class FixDeform(Fix):
         super().__init__(sim, fid, group, args)
         if not args:
             raise DemError("Illegal fix deform command: expected N")
-        try:
-            self.nevery = int(args[0])
-        except ValueError:
-            raise DemError(f"Illegal fix deform N: {args[0]}")
-        if self.nevery <= 0:
-            raise DemError("Illegal fix deform N: must be > 0")
+        self.nevery = integer(args[0], "N", "fix deform", lo=1)
         self.set = {}
         self.remap = "x"
         self.flip = True
@@ -69,7 +58,8 @@ class FixDeform(Fix):
                 nv = table[style]
                 if i + 2 + nv > len(args):
                     raise DemError(f"Illegal fix deform {key} {style}: missing values")
-                vals = [_num(w, f"{key} {style}") for w in args[i + 2:i + 2 + nv]]
+                vals = [number(w, f"{key} {style}", "fix deform")
+                        for w in args[i + 2:i + 2 + nv]]
                 self.set[key] = (style, vals)
                 i += 2 + nv
             elif key == "z":

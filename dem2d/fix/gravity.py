@@ -9,6 +9,7 @@ gravitational energy is not part of ``pe``; the fix's scalar (``f_ID``) is
 
 import numpy as np
 
+from ..args import number
 from ..errors import DemError
 from ..kernels import body_forces
 from ..modify import Fix
@@ -24,7 +25,7 @@ class FixGravity(Fix):
         if len(args) < 2:
             raise DemError("Illegal fix gravity command: expected magnitude style ...")
         self.var = args[0][2:] if args[0].startswith("v_") else None
-        self.magnitude = 0.0 if self.var else _num(args[0], "magnitude")
+        self.magnitude = 0.0 if self.var else number(args[0], "magnitude", "fix gravity")
         style = args[1]
         if style in ("chute", "spherical"):
             raise DemError(f"Fix gravity {style} is not supported in dem2d "
@@ -32,7 +33,7 @@ class FixGravity(Fix):
         if style != "vector" or len(args) != 5:
             raise DemError("Illegal fix gravity command: expected "
                            "magnitude vector x y z")
-        vec = np.array([_num(w, "vector") for w in args[2:5]])
+        vec = np.array([number(w, "vector component", "fix gravity") for w in args[2:5]])
         if vec[2] != 0.0:
             raise DemError("Gravity must point in the xy plane for 2d models")
         norm = float(np.hypot(vec[0], vec[1]))
@@ -61,10 +62,3 @@ class FixGravity(Fix):
         x = sim.domain.unmap(atom.x[:n][sel], atom.image[:n][sel])
         local = -float(np.sum(atom.rmass[:n][sel] * (x @ self._acc())))
         return float(sim.world.allreduce(local))
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix gravity {what}: {word}")

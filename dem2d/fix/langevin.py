@@ -13,6 +13,7 @@ the number of ranks.  LAMMPS's own random streams are not reproduced.
 
 import numpy as np
 
+from ..args import integer, number
 from ..errors import DemError
 from ..kernels import langevin as kernel
 from ..modify import Fix
@@ -28,13 +29,10 @@ class FixLangevin(Fix):
         if len(args) < 4:
             raise DemError("Illegal fix langevin command: expected T_start T_stop "
                            "damp seed")
-        self.t_start = _num(args[0], "T_start")
-        self.t_stop = _num(args[1], "T_stop")
-        self.t_period = _num(args[2], "damp")
-        try:
-            self.seed = int(args[3])
-        except ValueError:
-            raise DemError(f"Illegal fix langevin seed {args[3]}")
+        self.t_start = number(args[0], "T_start", "fix langevin")
+        self.t_stop = number(args[1], "T_stop", "fix langevin")
+        self.t_period = number(args[2], "damp", "fix langevin")
+        self.seed = integer(args[3], "seed", "fix langevin")
         if self.t_period <= 0 or self.seed <= 0 or min(self.t_start, self.t_stop) < 0:
             raise DemError("Illegal fix langevin command: damp and seed must be > 0, "
                            "temperatures >= 0")
@@ -50,7 +48,7 @@ class FixLangevin(Fix):
                 raise DemError(f"Illegal fix langevin {key}: missing value")
             if key == "angmom":
                 if val != "no":
-                    self.ascale = _num(val, "angmom factor")
+                    self.ascale = number(val, "angmom factor", "fix langevin")
                     if self.ascale <= 0:
                         raise DemError("Illegal fix langevin angmom factor: must be > 0")
                     self.angmom = True
@@ -63,10 +61,10 @@ class FixLangevin(Fix):
             elif key == "scale":
                 if i + 2 >= len(args):
                     raise DemError("Illegal fix langevin scale: needs type and ratio")
-                t = int(_num(val, "scale type"))
+                t = integer(val, "scale type", "fix langevin")
                 if not 1 <= t <= sim.atom.ntypes:
                     raise DemError("Illegal fix langevin scale type")
-                self.ratio[t] = _num(args[i + 2], "scale ratio")
+                self.ratio[t] = number(args[i + 2], "scale ratio", "fix langevin")
                 if self.ratio[t] <= 0:
                     raise DemError("Illegal fix langevin scale ratio: must be > 0")
                 i += 3
@@ -114,10 +112,3 @@ class FixLangevin(Fix):
             sim.world.Allreduce(np.array([sx, sy]), total)
             sel = np.flatnonzero(atom.mask[:n] & self.groupbit)
             atom.f[sel] -= total / self.count
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix langevin {what}: {word}")

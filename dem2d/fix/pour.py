@@ -31,6 +31,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from ..args import integer, number
 from ..atom_vec_line import FIELDS_RESTART, layout
 from ..create_lines import _insert_many
 from ..errors import DemError
@@ -49,9 +50,9 @@ class FixPour(Fix):
         super().__init__(sim, fid, group, args)
         if len(args) < 3:
             raise DemError("Illegal fix pour command: expected N type seed keyword ...")
-        self.ninsert = _num(args[0], "N", int)
-        self.ntype = _num(args[1], "type", int)
-        self.seed = _num(args[2], "seed", int)
+        self.ninsert = integer(args[0], "N", "fix pour")
+        self.ntype = integer(args[1], "type", "fix pour")
+        self.seed = integer(args[2], "seed", "fix pour")
         if self.ninsert <= 0:
             raise DemError("Illegal fix pour command: N must be > 0")
         if self.seed <= 0:
@@ -118,8 +119,8 @@ class FixPour(Fix):
                                "length one|range|poly")
             elif key == "vol":
                 _need(rest, 2, key)
-                self.volfrac = _num(rest[0], "vol fraction")
-                self.maxattempt = _num(rest[1], "vol maxattempt", int)
+                self.volfrac = number(rest[0], "vol fraction", "fix pour")
+                self.maxattempt = integer(rest[1], "vol maxattempt", "fix pour")
                 if not 0.0 < self.volfrac <= 1.0:
                     raise DemError("Illegal fix pour vol: fraction must be in (0, 1]")
                 if self.maxattempt <= 0:
@@ -127,15 +128,15 @@ class FixPour(Fix):
                 i += 3
             elif key == "rate":
                 _need(rest, 1, key)
-                self.rate = _num(rest[0], "rate")
+                self.rate = number(rest[0], "rate", "fix pour")
                 i += 2
             elif key == "vel":
                 _need(rest, 3, key)
-                self.vxlo, self.vxhi, self.vy = (_num(w, "vel") for w in rest[:3])
+                self.vxlo, self.vxhi, self.vy = (number(w, "vel", "fix pour") for w in rest[:3])
                 i += 4
             elif key == "dens":
                 _need(rest, 2, key)
-                self.dlo, self.dhi = _num(rest[0], "dens"), _num(rest[1], "dens")
+                self.dlo, self.dhi = (number(w, "dens", "fix pour") for w in rest[:2])
                 if not 0.0 < self.dlo <= self.dhi:
                     raise DemError("Illegal fix pour dens: need 0 < lo <= hi")
                 i += 3
@@ -155,8 +156,8 @@ class FixPour(Fix):
                     i += 2
                 elif rest[0] == "fixed":
                     _need(rest, 2, key)
-                    self.theta = math.remainder(math.radians(_num(rest[1], "theta")),
-                                                2.0 * math.pi)
+                    theta = number(rest[1], "theta", "fix pour")
+                    self.theta = math.remainder(math.radians(theta), 2.0 * math.pi)
                     i += 3
                 else:
                     raise DemError("Illegal fix pour theta: random or fixed ANGLE")
@@ -168,22 +169,22 @@ class FixPour(Fix):
         _need(rest, 2, "length")
         style = rest[0]
         if style == "one":
-            value = _num(rest[1], "length")
+            value = number(rest[1], "length", "fix pour")
             self.lens = ("one", value)
             used, vals = 2, [value]
         elif style == "range":
             _need(rest, 3, "length")
-            lo, hi = _num(rest[1], "length"), _num(rest[2], "length")
+            lo, hi = number(rest[1], "length", "fix pour"), number(rest[2], "length", "fix pour")
             if lo > hi:
                 raise DemError("Illegal fix pour length range: Llo > Lhi")
             self.lens = ("range", lo, hi)
             used, vals = 3, [lo, hi]
         elif style == "poly":
-            npoly = _num(rest[1], "length poly N", int)
+            npoly = integer(rest[1], "length poly N", "fix pour")
             if npoly <= 0:
                 raise DemError("Illegal fix pour length poly: N must be > 0")
             _need(rest, 2 + 2 * npoly, "length")
-            pairs = [_num(w, "length poly") for w in rest[2:2 + 2 * npoly]]
+            pairs = [number(w, "length poly", "fix pour") for w in rest[2:2 + 2 * npoly]]
             vals, frac = np.array(pairs[0::2]), np.array(pairs[1::2])
             if np.any(frac < 0.0):
                 raise DemError("Illegal fix pour length poly: fractions must be >= 0")
@@ -416,10 +417,3 @@ class FixPour(Fix):
 def _need(rest, n, key):
     if len(rest) < n:
         raise DemError(f"Illegal fix pour {key}: missing value")
-
-
-def _num(word, what, kind=float):
-    try:
-        return kind(word)
-    except ValueError:
-        raise DemError(f"Illegal fix pour {what}: '{word}'")

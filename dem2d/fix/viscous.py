@@ -9,6 +9,7 @@ rotation; dem2d's extension ``angular gamma_r`` adds the torque
 
 import numpy as np
 
+from ..args import integer, number
 from ..errors import DemError
 from ..kernels import body_forces
 from ..modify import Fix
@@ -23,20 +24,20 @@ class FixViscous(Fix):
         super().__init__(sim, fid, group, args)
         if not args:
             raise DemError("Illegal fix viscous command: expected gamma")
-        self.gamma = _num(args[0], "gamma")
+        self.gamma = number(args[0], "gamma", "fix viscous")
         self.gamma_r = 0.0
         self.ratio = np.ones(sim.atom.ntypes + 1)
         i = 1
         while i < len(args):
             key = args[i]
             if key == "scale" and i + 2 < len(args):
-                t = int(_num(args[i + 1], "scale type"))
+                t = integer(args[i + 1], "scale type", "fix viscous")
                 if not 1 <= t <= sim.atom.ntypes:
                     raise DemError("Illegal fix viscous scale type")
-                self.ratio[t] = _num(args[i + 2], "scale ratio")
+                self.ratio[t] = number(args[i + 2], "scale ratio", "fix viscous")
                 i += 3
             elif key == "angular" and i + 1 < len(args):
-                self.gamma_r = _num(args[i + 1], "angular gamma_r")
+                self.gamma_r = number(args[i + 1], "angular gamma_r", "fix viscous")
                 i += 2
             else:
                 raise DemError(f"Illegal fix viscous keyword {key}")
@@ -51,10 +52,3 @@ class FixViscous(Fix):
         body_forces.viscous(atom.f, atom.torque, atom.v, atom.omega, atom.type,
                             atom.mask, np.int64(self.groupbit), atom.nlocal,
                             float(self.gamma), float(self.gamma_r), self.ratio)
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix viscous {what}: {word}")

@@ -45,6 +45,7 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from ..args import number
 from ..errors import DemError
 from ..granular import GranModel, report_contact_time
 from ..kernels import wall_gran as kernel
@@ -89,10 +90,7 @@ class FixWallGran(Fix):
                 self.mode[w] = VARIABLE
                 self.varname[w] = word[2:]
                 continue
-            try:
-                self.walls[w] = float(word)
-            except ValueError:
-                raise DemError(f"Illegal fix wall/gran {wall} position {word}")
+            self.walls[w] = number(word, f"{wall} position", "fix wall/gran")
         if self.has.all() and FIXED == self.mode[0] == self.mode[1] \
                 and self.walls[0] >= self.walls[1]:
             raise DemError("Illegal fix wall/gran command: lo must be below hi")
@@ -134,15 +132,15 @@ class FixWallGran(Fix):
                 if axes.get(vals[0]) != 1 - self.dim:
                     raise DemError(f"Invalid shear direction {vals[0]} for fix wall/gran "
                                    f"{wall} (must be along the wall)")
-                self.wvel[:, 1 - self.dim] = _number(vals[1], "vshear")
+                self.wvel[:, 1 - self.dim] = number(vals[1], "vshear", "fix wall/gran")
                 continue
             if key == "piston":
                 if vals[0] not in ("lo", "hi"):
                     raise DemError("Illegal fix wall/gran piston command: expected "
                                    f"lo or hi, got {vals[0]}")
                 w = 0 if vals[0] == "lo" else 1
-                self.pmass = _number(vals[1], "piston mass")
-                self.pressure = _number(vals[2], "piston pressure")
+                self.pmass = number(vals[1], "piston mass", "fix wall/gran")
+                self.pressure = number(vals[2], "piston pressure", "fix wall/gran")
                 if not self.pmass > 0.0:
                     raise DemError("Illegal fix wall/gran piston command: mass must "
                                    "be > 0")
@@ -162,8 +160,8 @@ class FixWallGran(Fix):
                 if axes.get(vals[0]) != self.dim:
                     raise DemError(f"Invalid wiggle direction {vals[0]} for fix "
                                    f"wall/gran {wall} (must be {normal})")
-                self.amplitude = _number(vals[1], "wiggle amplitude")
-                period = _number(vals[2], "wiggle period")
+                self.amplitude = number(vals[1], "wiggle amplitude", "fix wall/gran")
+                period = number(vals[2], "wiggle period", "fix wall/gran")
                 if not period > 0.0:
                     raise DemError("Illegal fix wall/gran wiggle command: period must "
                                    "be > 0")
@@ -173,7 +171,7 @@ class FixWallGran(Fix):
                 if vals[0] != "vel":
                     raise DemError(f"Illegal fix wall/gran move command: expected vel, "
                                    f"got {vals[0]}")
-                self.speed = _number(vals[1], "move velocity")
+                self.speed = number(vals[1], "move velocity", "fix wall/gran")
                 motion = MOVE
             self.mode = [motion if h else FIXED for h in self.has]
 
@@ -351,11 +349,3 @@ class FixWallGran(Fix):
         local = atom.map_tags(tags) if len(tags) else np.zeros(0, np.int64)
         keep = local >= 0
         self.hist[local[keep]] = np.asarray(data["hist"], float).reshape(-1, NHIST)[keep]
-
-
-def _number(word, name):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix wall/gran command: {name} must be a number, "
-                       f"got '{word}'")

@@ -15,6 +15,7 @@ discs of those diameters.  ``pe`` is the elastic normal energy U.
 import numpy as np
 from mpi4py import MPI
 
+from ..args import number
 from ..errors import DemError
 from ..fix.contact_history import FixContactHistory
 from ..force import Pair
@@ -49,8 +50,8 @@ class PairLineGran(Pair):
         if len(args) != 4:
             raise DemError("Incorrect args for pair coefficients: line/gran needs "
                            "I J d_I d_J (rod thicknesses)")
-        d_i = self.number(args[2], "pair_coeff thickness")
-        d_j = self.number(args[3], "pair_coeff thickness")
+        d_i = number(args[2], "thickness", "pair_coeff")
+        d_j = number(args[3], "thickness", "pair_coeff")
         if not (d_i > 0 and d_j > 0):
             raise DemError("Invalid rod thickness in pair_coeff: must be > 0")
         for i, j in self.type_pairs(args[0], args[1]):

@@ -8,6 +8,7 @@ centre-to-centre cutoff [distance] (default: the global one).
 
 import numpy as np
 
+from ..args import number
 from ..errors import DemError
 from ..force import Pair
 from ..kernels import line_lj as kernel
@@ -22,7 +23,7 @@ class PairLineLJ(Pair):
         super().__init__(sim)
         if len(args) != 1:
             raise DemError("Illegal pair_style line/lj command: expected one cutoff")
-        self.cut_global = self.number(args[0], "pair_style line/lj cutoff")
+        self.cut_global = number(args[0], "cutoff", "pair_style line/lj")
         if self.cut_global <= 0:
             raise DemError("Illegal pair_style line/lj cutoff: must be > 0")
         n = self.ntypes + 1
@@ -38,7 +39,7 @@ class PairLineLJ(Pair):
         if len(args) not in (7, 8):
             raise DemError("Incorrect args for pair coefficients: line/lj needs "
                            "I J sizeI sizeJ epsilon sigma cutsub [cutoff]")
-        vals = [self.number(w, "pair_coeff") for w in args[2:]]
+        vals = [number(w, "coefficient", "pair_coeff") for w in args[2:]]
         size_i, size_j, eps, sig, cutsub = vals[:5]
         cut = vals[5] if len(vals) == 6 else self.cut_global
         if size_i <= 0 or size_j <= 0:
