@@ -19,6 +19,8 @@ class Force:
     def set_pair_style(self, args):
         if not args:
             raise DemError("Illegal pair_style command: missing style")
+        if self.pair is not None and args[0] != self.pair_style:
+            self.pair.release()         # a new style: drop what the old one installed
         if args[0] == "none":
             self.pair, self.pair_style = None, "none"
             return
@@ -87,6 +89,9 @@ class Pair:
         if not pairs:
             raise DemError("Incorrect args for pair coefficients")
         return pairs
+
+    def release(self):
+        """Undo what the style set up elsewhere (internal fixes); called when replaced."""
 
     def check_coeffs(self):
         for i in range(1, self.ntypes + 1):

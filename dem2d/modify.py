@@ -14,6 +14,7 @@ HOOKS = ("initial_integrate", "post_integrate", "pre_exchange", "pre_force",
 class Fix:
     hooks = ()
     time_integrate = False
+    per_atom = False    # per-rod state carried through Atom.extra (Modify registers it)
 
     def __init__(self, sim, fid, group, args):
         self.sim = sim
@@ -27,6 +28,13 @@ class Fix:
 
     def setup(self):
         """Called at the end of run setup (forces known), e.g. enforce2d."""
+
+    def release(self):
+        """Undo what the fix set outside itself; Modify calls it on unfix or replacement."""
+
+    def energy_global(self):
+        """This fix's contribution to ``compute pe ... fix`` (LAMMPS's fix_modify energy)."""
+        return 0.0
 
     def scalar(self):
         raise DemError(f"Fix {self.id} does not compute a scalar")
@@ -77,22 +85,41 @@ class Modify:
         fid, group, style = args[:3]
         self.sim.require_box("Fix")
         self.sim.group.find(group)
+        old = self.fixes.get(fid)
+        if old is not None and old.style != style:
+            raise DemError("Replacing a fix, but new style != old style")
         cls = lookup("fix", style)
         fix = cls(self.sim, fid, group, args[3:])
         fix.style = style
-        self.fixes[fid] = fix           # replacing keeps LAMMPS semantics
+        if old is not None and old.group != group:
+            self.sim.warning("Replacing a fix, but new group != old group")
+        self.install_fix(fix)
         pending = getattr(self.sim, "restart_pending", None)
         if pending is not None:         # state from read_restart, as LAMMPS
             pending.restore_fix(fix)
 
+    def install_fix(self, fix):
+        """Register a built fix (a user's or a style's internal one) under its ID.
+
+        A fix it replaces is released first and keeps its place in the order, as
+        LAMMPS; per-rod state of ``per_atom`` fixes joins ``atom.extra`` here."""
+        old = self.fixes.get(fix.id)
+        if old is not None:
+            self._release(old)
+        self.fixes[fix.id] = fix
+        if fix.per_atom:
+            self.sim.atom.extra.append(fix)
+        return fix
+
     def delete_fix(self, fid):
         if fid not in self.fixes:
             raise DemError(f"Could not find fix ID {fid} to delete")
-        fix = self.fixes.pop(fid)
-        if hasattr(fix, "release"):
-            fix.release()
-        if fix in self.sim.atom.extra:
-            self.sim.atom.extra.remove(fix)
+        self._release(self.fixes.pop(fid))
+
+    def _release(self, fix):
+        fix.release()
+        extra = self.sim.atom.extra
+        extra[:] = [f for f in extra if f is not fix]
 
     def get_fix(self, fid):
         if fid not in self.fixes:

@@ -32,5 +32,5 @@ class ComputePE(Compute):
             local += sim.force.pair.eng_vdwl
         if self.fix:
             for fix in sim.modify.fixes.values():
-                local += getattr(fix, "energy", 0.0)
+                local += fix.energy_global()
         return sim.world.allreduce(local)

@@ -35,6 +35,7 @@ from ..modify import Fix
 class FixContactHistory(Fix):
     ID = "CONTACT_HISTORY"
     hooks = ()
+    per_atom = True
 
     def __init__(self, sim):
         super().__init__(sim, self.ID, "all", [])
@@ -59,9 +60,7 @@ class FixContactHistory(Fix):
     def install(cls, sim):
         fix = sim.modify.fixes.get(cls.ID)
         if not isinstance(fix, cls):
-            fix = cls(sim)
-            sim.modify.fixes[cls.ID] = fix
-            sim.atom.extra.append(fix)
+            fix = sim.modify.install_fix(cls(sim))
         return fix
 
     @classmethod

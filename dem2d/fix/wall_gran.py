@@ -102,12 +102,9 @@ class FixWallGran(Fix):
         self.history = self.model.history and self.model.xmu > 0.0
         self.hist = np.zeros((0, NHIST))
         self.no_hist = np.zeros((0, NHIST))
-        old = sim.modify.fixes.get(fid)
-        if old is not None and old in sim.atom.extra:
-            sim.atom.extra.remove(old)
+        self.per_atom = self.history
         if self.history:
             self.grow_arrays(sim.atom.nmax)
-            sim.atom.extra.append(self)
         self.ewall = 0.0
         self.fw = np.zeros(4)              # this rank's wall forces on rods
         self.fsum = np.zeros(4)            # summed over ranks (pistons: every step)

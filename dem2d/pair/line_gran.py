@@ -46,6 +46,9 @@ class PairLineGran(Pair):
         self.empty_disp = np.zeros((0, 2))
         self.empty_act = np.zeros(0, np.int8)
 
+    def release(self):
+        FixContactHistory.uninstall(self.sim)
+
     def coeff(self, args):
         if len(args) != 4:
             raise DemError("Incorrect args for pair coefficients: line/gran needs "
