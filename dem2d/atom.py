@@ -44,7 +44,6 @@ class Atom:
         self.extra = []          # fixes carrying per-atom state (history, ...)
         for name, (dtype, cols) in PERATOM.items():
             setattr(self, name, np.zeros((0, cols) if cols else 0, dtype))
-        self.type_thickness = None   # per-type rod thickness (granular styles)
         self.sortfreq = 1000         # atom_modify sort, LAMMPS's default
         self.sortbin = 0.0           # 0: half the neighbor cutoff
         self.nextsort = 0            # first reneighbor sorts; saved in restarts

@@ -1,22 +1,29 @@
 """Force: the pair style and the newton setting (LAMMPS's Force)."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
 import numpy as np
 
 from .errors import DemError
 from .registry import lookup
 
+if TYPE_CHECKING:
+    from .simulation import Simulation
+
 
 class Force:
-    def __init__(self, sim):
+    def __init__(self, sim: Simulation):
         self.sim = sim
-        self.pair = None
+        self.pair: Pair | None = None
         self.pair_style = None
         self.pair_args = []
         self.pair_coeffs = []
         self.newton_pair = True
         self.newton_bond = True
 
-    def set_pair_style(self, args):
+    def set_pair_style(self, args: Sequence[str]) -> None:
         if not args:
             raise DemError("Illegal pair_style command: missing style")
         if self.pair is not None and args[0] != self.pair_style:
@@ -30,7 +37,7 @@ class Force:
         self.pair_args = list(args[1:])     # restart files replay these
         self.pair_coeffs = []
 
-    def pair_coeff(self, args):
+    def pair_coeff(self, args: Sequence[str]) -> None:
         self.pair.coeff(args)
         self.pair_coeffs.append(list(args))
 
@@ -50,13 +57,18 @@ class Pair:
 
     Subclasses fill tables in ``coeff`` and implement ``compute``; they report
     ``centre_cutoff()`` (largest centre-centre distance at which two rods of
-    types i, j can interact) used for neighbor lists and ghosts.
+    types i, j can interact) used for neighbor lists and ghosts.  Everything
+    else a style may offer is a method or flag here with a do-nothing default
+    (as LAMMPS's virtuals), so callers never probe for attributes.
     """
 
-    needs_rotation_check = False
-    needs_ghost_velocity = False
+    style = ""
+    needs_rotation_check = False    # rotation moves contact points: skin counts it
+    needs_ghost_velocity = False    # damping needs ghost v and omega
+    skips_far_pairs = False         # the neighbor list keeps segment distances
+    contacts_enable = False         # contacts() gives compute contact/local rows
 
-    def __init__(self, sim):
+    def __init__(self, sim: Simulation):
         self.sim = sim
         nt = sim.atom.ntypes
         if nt == 0:
@@ -66,7 +78,7 @@ class Pair:
         self.eng_vdwl = 0.0
         self.virial = np.zeros(3)   # xx, yy, xy
 
-    def type_bounds(self, word):
+    def type_bounds(self, word: str) -> tuple[int, int]:
         """LAMMPS type ranges: ``*``, ``n*``, ``*n``, ``m*n``, or a number."""
         nt = self.ntypes
         try:
@@ -82,7 +94,7 @@ class Pair:
             raise DemError(f"Numeric index {word} is out of bounds (1-{nt})")
         return lo, hi
 
-    def type_pairs(self, wi, wj):
+    def type_pairs(self, wi: str, wj: str) -> list[tuple[int, int]]:
         ilo, ihi = self.type_bounds(wi)
         jlo, jhi = self.type_bounds(wj)
         pairs = [(i, j) for i in range(ilo, ihi + 1) for j in range(max(jlo, i), jhi + 1)]
@@ -90,10 +102,53 @@ class Pair:
             raise DemError("Incorrect args for pair coefficients")
         return pairs
 
-    def release(self):
+    # ---- what every style implements ------------------------------------------
+    def coeff(self, args: Sequence[str]) -> None:
+        """``pair_coeff I J ...``: validate and fill the per-type-pair tables."""
+        raise NotImplementedError
+
+    def init(self) -> None:
+        """Before a run: check coefficients, derive what ``compute`` needs."""
+        self.check_coeffs()
+
+    def centre_cutoff(self) -> np.ndarray:
+        """Per type pair (ntypes+1 square), the largest centre distance that interacts."""
+        raise NotImplementedError
+
+    def compute(self, eflag: bool) -> None:
+        """Forces and torques on owned and ghost rods; energy and virial if eflag."""
+        raise NotImplementedError
+
+    # ---- optional capabilities (do-nothing defaults) ---------------------------
+    def release(self) -> None:
         """Undo what the style set up elsewhere (internal fixes); called when replaced."""
 
-    def check_coeffs(self):
+    def extract(self, name: str) -> Any:
+        """A named quantity other styles may ask for (LAMMPS's Pair::extract), or
+        None.  ``"thickness"``: per-type rod thickness [distance], index = type."""
+        return None
+
+    def segment_cutoff(self) -> np.ndarray:
+        """Per type pair, the segment distance beyond which rods cannot interact
+        (0: no pruning by segment distance)."""
+        return np.zeros((self.ntypes + 1, self.ntypes + 1))
+
+    def report_overlaps(self) -> None:
+        """At run setup: say how the rods overlap (granular styles)."""
+
+    def explain_nonfinite(self) -> None:
+        """Before a non-finite force error: print what the style knows about it."""
+
+    def pair_forces(self, copy: Any) -> None:
+        """Fill ``copy.f`` with each listed pair's force alone (compute stress/atom:
+        see ``PairCopy`` there); styles that can implement it."""
+        raise DemError(f"Compute stress/atom does not support pair style {self.style}")
+
+    def contacts(self, groupbit: int) -> np.ndarray:
+        """Rows of compute contact/local for this rank's touching pairs."""
+        raise DemError(f"Pair style {self.style} gives no contact rows")
+
+    def check_coeffs(self) -> None:
         for i in range(1, self.ntypes + 1):
             for j in range(i, self.ntypes + 1):
                 if not self.setflag[i, j]:

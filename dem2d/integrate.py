@@ -56,7 +56,7 @@ class Verlet:
             sim.comm.borders()
             sim.neighbor.build()
         self.force_compute(update.ntimestep, setup=True)
-        if hasattr(sim.force.pair, "report_overlaps"):
+        if sim.force.pair is not None:
             sim.force.pair.report_overlaps()
         sim.modify.setup()
         self.check_finite(update.ntimestep)     # after the fixes' post_force
@@ -101,7 +101,7 @@ class Verlet:
         if sim.nprocs > 1:
             bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
         if bad != BIG_TAG:
-            if hasattr(sim.force.pair, "explain_nonfinite"):
+            if sim.force.pair is not None:
                 sim.force.pair.explain_nonfinite()
             raise DemError(f"Non-finite force or torque on atom {bad} at step {step}")
 

@@ -6,10 +6,10 @@ on-disk cache exactly once; the other ranks wait, then load the cache.  A cold
 cache is announced, since compiling takes a while.  Every kernel must be
 reached by one of the warm-up scenes below (tests/test_jit.py checks it).
 
-Numba invalidates a cached kernel when its own file changes, not when a helper
-it inlines from another file does (``gran_contact``, ``tally``, the term
-functions of ``line_gran``): after editing one of those in a source checkout,
-clear ``dem2d/kernels/__pycache__``.
+The cache is keyed on the source of the whole kernels package
+(dem2d/kernels/__init__.py), so editing a helper that other kernels inline
+recompiles them; nothing needs clearing by hand.  Each style module registers
+the warm-up scene that reaches its kernels (``register_warmup``).
 """
 
 import importlib
@@ -23,61 +23,23 @@ from . import kernels
 
 _done = False
 
-WARMUP = """
-units lj
-dimension 2
-atom_style line
-boundary p p p
-read_data {data}
-pair_style line/lj 2.5
-pair_coeff * * 0.5 0.5 1.0 0.5 1.12
-fix 1 all nve/line
-thermo_style custom step pe press
-thermo 1
-run 1
-"""
+WARMUPS = []        # scripts registered by the style modules (register_warmup)
 
-# granular styles (history, walls, thermostats) on the same three rods
-WARMUP_GRAN = """
-units lj
-dimension 2
-atom_style line
-boundary p p p
-read_data {data}
-pair_style line/gran/hooke/history 1000 NULL 1.0 NULL 0.5 1
-pair_coeff * * 1.0 1.0
-fix 1 all nve/line
-fix 2 all wall/gran hooke/history 1000 NULL 1.0 NULL 0.5 1 yplane 0.6 NULL
-fix 3 all gravity 1.0 vector 0 -1 0
-fix 4 all viscous 0.1 angular 0.1
-fix 5 all langevin 1.0 1.0 1.0 5 angmom 1.0 zero yes
-compute cl all contact/local fn x
-dump cl all local 1 {tmp}/contacts c_cl[1] c_cl[2]
-timestep 0.001
-thermo_style custom step pe press
-thermo 1
-run 2
-"""
+HEAD = "units lj\ndimension 2\natom_style line\nboundary p p p\nread_data {data}\n"
+PAIRS = {"lj": "pair_style line/lj 2.5\npair_coeff * * 0.5 0.5 1.0 0.5 1.12\n",
+         "gran": "pair_style line/gran/hooke/history 1000 NULL 1.0 NULL 0.5 1\n"
+                 "pair_coeff * * 1.0 1.0\n"}
+RUN = "fix 1 all nve/line\ntimestep 0.001\nthermo_style custom step pe press\nthermo 1\nrun 2\n"
 
-# rods created at random (create_lines), more poured in (fix pour)
-WARMUP_POUR = """
-units lj
-dimension 2
-atom_style line
-boundary p f p
-region box block 0 20 0 20 -0.5 0.5
-create_box 1 box
-region feed block 0 20 10 20 -0.5 0.5
-region low block 0 20 0 8 -0.5 0.5
-create_lines 2 type 1 length 1.0 thickness 1.0 density 1.0 region low seed 3
-pair_style line/gran/hooke 1000 NULL 1.0 NULL 0.5 1
-pair_coeff * * 1.0 1.0
-timestep 0.001
-fix 1 all nve/line
-fix 2 all gravity 1.0 vector 0 -1 0
-fix 3 all pour 4 1 7 region feed length one 1.0
-run 2
-"""
+
+def register_warmup(lines: str = "", pair: str = "gran", script: str | None = None) -> None:
+    """A style's warm-up scene, run on its own rank-0 Simulation to reach the
+    style's kernels: ``lines`` (the style's commands) on the three rods of
+    WARMUP_DATA (two rod lengths, so line/lj compiles its general kernel) with
+    the ``pair`` style "lj" or "gran", then two steps; or a whole ``script``
+    (``{data}``: that data file, ``{tmp}``: a scratch folder)."""
+    WARMUPS.append(script if script is not None else HEAD + PAIRS[pair] + lines + RUN)
+
 
 # two rod lengths, so that line/lj compiles its general kernel (a scene whose
 # rods all have one sub-particle count gets a specialisation on first use)
@@ -116,8 +78,8 @@ def dispatchers():
 
 
 def cache_is_cold():
-    return any(not os.path.exists(d._cache._cache_file._index_path)
-               for d in dispatchers())
+    """Some kernel has no cache entry for the current kernels source."""
+    return any(not d._cache._cache_file._load_index() for d in dispatchers())
 
 
 def compile_kernels(sim):
@@ -137,16 +99,13 @@ def compile_kernels(sim):
             data = os.path.join(tmp, "data.warmup")
             with open(data, "w") as fh:
                 fh.write(WARMUP_DATA)
-            for script in (WARMUP, WARMUP_GRAN, WARMUP_POUR):
+            for script in WARMUPS:
                 inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
                 for line in script.format(data=data, tmp=tmp).strip().splitlines():
                     inner.input.one(line)
                 for fix in inner.atom.extra:      # per-rod state packing kernels
-                    if hasattr(fix, "pack_restart"):
-                        fix.pack_restart()
-                pair = inner.force.pair           # kernels of the error path
-                if hasattr(pair, "explain_nonfinite"):
-                    pair.explain_nonfinite()
+                    fix.pack_restart()
+                inner.force.pair.explain_nonfinite()   # kernels of the error path
                 inner.close()
     sim.world.Barrier()
 

@@ -4,82 +4,114 @@ A fix lists the hooks it implements in ``hooks``; ``Modify.init`` builds one
 list per hook so the step loop only calls fixes that asked.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+import numpy as np
+
 from .errors import DemError
 from .registry import lookup
+
+if TYPE_CHECKING:
+    from .simulation import Simulation
 
 HOOKS = ("initial_integrate", "post_integrate", "pre_exchange", "pre_force",
          "post_force", "final_integrate", "end_of_step", "setup_pre_exchange")
 
 
 class Fix:
+    """Base for fixes: ``hooks`` lists the step hooks a fix implements; every
+    other capability is a method here with a do-nothing default."""
+
+    style = ""
     hooks = ()
     time_integrate = False
+    extensive = False
     per_atom = False    # per-rod state carried through Atom.extra (Modify registers it)
 
-    def __init__(self, sim, fid, group, args):
+    def __init__(self, sim: Simulation, fid: str, group: str, args: Sequence[str]):
         self.sim = sim
         self.id = fid
         self.group = group
         self.groupbit = sim.group.bitmask(group)
         self.args = args
 
-    def init(self):
+    def init(self) -> None:
         pass
 
-    def setup(self):
+    def setup(self) -> None:
         """Called at the end of run setup (forces known), e.g. enforce2d."""
 
-    def release(self):
+    def release(self) -> None:
         """Undo what the fix set outside itself; Modify calls it on unfix or replacement."""
 
-    def energy_global(self):
+    def energy_global(self) -> float:
         """This fix's contribution to ``compute pe ... fix`` (LAMMPS's fix_modify energy)."""
         return 0.0
 
-    def scalar(self):
+    def extract(self, name: str) -> Any:
+        """A named quantity other styles may ask for (LAMMPS's Fix::extract), or
+        None.  ``"max_length"``: longest rod the fix will insert (fix pour)."""
+        return None
+
+    def lost_atoms_hint(self) -> str:
+        """Why rods may have been lost, for the 'Lost atoms' error (or "")."""
+        return ""
+
+    def scalar(self) -> float:
         raise DemError(f"Fix {self.id} does not compute a scalar")
 
-    def vector(self):
+    def vector(self) -> list[float]:
         raise DemError(f"Fix {self.id} does not compute a vector")
 
 
 class Compute:
-    scalar_flag = vector_flag = peratom_flag = False
-    extensive = False
+    """Base for computes: flags say what the compute gives (LAMMPS's names)."""
 
-    def __init__(self, sim, cid, group, args):
+    style = ""
+    scalar_flag = vector_flag = peratom_flag = local_flag = False
+    tempflag = pressflag = False    # a temperature / pressure compute
+    extensive = False
+    extvector = None                # vector extensive, if it differs from the scalar
+
+    def __init__(self, sim: Simulation, cid: str, group: str, args: Sequence[str]):
         self.sim = sim
         self.id = cid
         self.group = group
         self.groupbit = sim.group.bitmask(group)
         self.args = args
 
-    def init(self):
+    def init(self) -> None:
         pass
 
-    def scalar(self):
+    def scalar(self) -> float:
         raise DemError(f"Compute {self.id} does not compute a scalar")
 
-    def vector(self):
+    def vector(self) -> np.ndarray:
         raise DemError(f"Compute {self.id} does not compute a vector")
 
-    def peratom(self):
+    def peratom(self) -> np.ndarray:
         raise DemError(f"Compute {self.id} does not compute per-atom values")
 
-    def local_mask(self):
+    def velocity_bias(self) -> np.ndarray | None:
+        """Streaming velocity removed before thermal quantities (temp/deform), or None."""
+        return None
+
+    def local_mask(self) -> np.ndarray:
         atom = self.sim.atom
         return (atom.mask[: atom.nlocal] & self.groupbit) != 0
 
 
 class Modify:
-    def __init__(self, sim):
+    def __init__(self, sim: Simulation):
         self.sim = sim
-        self.fixes = {}
-        self.computes = {}
+        self.fixes: dict[str, Fix] = {}
+        self.computes: dict[str, Compute] = {}
         self.lists = {h: [] for h in HOOKS}
 
     # ---- fixes --------------------------------------------------------------
-    def add_fix(self, args):
+    def add_fix(self, args: Sequence[str]) -> None:
         if len(args) < 3:
             raise DemError("Illegal fix command: expected ID group style")
         fid, group, style = args[:3]
@@ -90,7 +122,6 @@ class Modify:
             raise DemError("Replacing a fix, but new style != old style")
         cls = lookup("fix", style)
         fix = cls(self.sim, fid, group, args[3:])
-        fix.style = style
         if old is not None and old.group != group:
             self.sim.warning("Replacing a fix, but new group != old group")
         self.install_fix(fix)
@@ -98,7 +129,7 @@ class Modify:
         if pending is not None:         # state from read_restart, as LAMMPS
             pending.restore_fix(fix)
 
-    def install_fix(self, fix):
+    def install_fix(self, fix: Fix) -> Fix:
         """Register a built fix (a user's or a style's internal one) under its ID.
 
         A fix it replaces is released first and keeps its place in the order, as
@@ -111,7 +142,7 @@ class Modify:
             self.sim.atom.extra.append(fix)
         return fix
 
-    def delete_fix(self, fid):
+    def delete_fix(self, fid: str) -> None:
         if fid not in self.fixes:
             raise DemError(f"Could not find fix ID {fid} to delete")
         self._release(self.fixes.pop(fid))
@@ -121,13 +152,17 @@ class Modify:
         extra = self.sim.atom.extra
         extra[:] = [f for f in extra if f is not fix]
 
-    def get_fix(self, fid):
+    def fixes_by_style(self, style: str) -> list[Fix]:
+        """The fixes of one style, in order (as LAMMPS's get_fix_by_style)."""
+        return [f for f in self.fixes.values() if f.style == style]
+
+    def get_fix(self, fid: str) -> Fix:
         if fid not in self.fixes:
             raise DemError(f"Could not find fix ID {fid}")
         return self.fixes[fid]
 
     # ---- computes -----------------------------------------------------------
-    def add_compute(self, args):
+    def add_compute(self, args: Sequence[str]) -> None:
         if len(args) < 3:
             raise DemError("Illegal compute command: expected ID group style")
         cid, group, style = args[:3]
@@ -137,15 +172,14 @@ class Modify:
         self.sim.group.find(group)
         cls = lookup("compute", style)
         comp = cls(self.sim, cid, group, args[3:])
-        comp.style = style
         self.computes[cid] = comp
 
-    def delete_compute(self, cid):
+    def delete_compute(self, cid: str) -> None:
         if cid not in self.computes:
             raise DemError(f"Could not find compute ID {cid} to delete")
         del self.computes[cid]
 
-    def get_compute(self, cid):
+    def get_compute(self, cid: str) -> Compute:
         if cid not in self.computes:
             raise DemError(f"Could not find compute ID {cid}")
         return self.computes[cid]
@@ -163,7 +197,7 @@ class Modify:
         for fix in self.fixes.values():
             fix.setup()
 
-    def call(self, hook):
+    def call(self, hook: str) -> None:
         for fix in self.lists[hook]:
             getattr(fix, hook)()
 

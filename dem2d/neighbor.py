@@ -123,12 +123,11 @@ class Neighbor:
         # pair styles whose terms live on the segments can also prune by
         # segment distance; then rotation moves the ends and counts for the skin
         nt1 = nt + 1
-        cutseg = pair.segment_cutoff() if pair is not None and \
-            hasattr(pair, "segment_cutoff") else np.zeros((nt1, nt1))
+        cutseg = pair.segment_cutoff() if pair is not None else np.zeros((nt1, nt1))
         self.cutsegsq = np.where(cutseg > 0, (cutseg + self.skin) ** 2, 0.0)
-        self.rotation = bool(getattr(pair, "needs_rotation_check", False)) or \
+        self.rotation = (pair is not None and pair.needs_rotation_check) or \
             bool(np.any(cutseg > 0))
-        self.track_segments = bool(getattr(pair, "skips_far_pairs", False)) and \
+        self.track_segments = pair is not None and pair.skips_far_pairs and \
             bool(np.any(cutseg > 0))
         if not self.track_segments:
             self.segd2 = np.zeros(0)

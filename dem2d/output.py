@@ -90,13 +90,13 @@ class Thermo:
                 if comp is None:
                     raise DemError(f"Could not find thermo_modify {key} ID {val}")
                 if key == "temp":
-                    if not hasattr(comp, "dof_compute"):
+                    if not comp.tempflag:
                         raise DemError(f"Thermo_modify temperature ID {val} does not "
                                        "compute temperature")
                     self.temp_id = val
                     self.link_press()
                 else:
-                    if getattr(comp, "style", "") != "pressure":
+                    if not comp.pressflag:
                         raise DemError(f"Thermo_modify pressure ID {val} does not "
                                        "compute pressure")
                     self.press_id = val
@@ -182,9 +182,9 @@ class Thermo:
             return sim.variable.compute_equal(name)
         obj = sim.modify.get_compute(name) if kind == "c_" else sim.modify.get_fix(name)
         value = obj.scalar() if idx is None else obj.vector()[idx - 1]
-        ext = getattr(obj, "extensive", False)
-        if idx is not None:
-            ext = getattr(obj, "extvector", ext)
+        ext = obj.extensive
+        if idx is not None and obj.extvector is not None:
+            ext = obj.extvector
         if ext and self.normflag:
             value /= max(sim.atom.natoms, 1)
         return float(value)
@@ -218,9 +218,8 @@ class Thermo:
         if now == before or self.lost == "ignore":
             return
         if self.lost == "error":
-            hint = ""
-            if any(getattr(f, "style", "") == "wall/gran" for f in sim.modify.fixes.values()):
-                hint = " (rods left the box, e.g. through a wall: reduce the timestep)"
+            hints = [f.lost_atoms_hint() for f in sim.modify.fixes.values()]
+            hint = next((h for h in hints if h), "")
             raise DemError(f"Lost atoms: original {before} current {now}{hint}")
         sim.warning(f"Lost atoms: original {before} current {now}")
 

@@ -10,8 +10,12 @@ _REGISTRY = {}
 
 
 def register(kind, name):
+    """Register ``obj`` under ``name``; a class learns its name as ``cls.style``
+    (the first name it is registered under, when it has several)."""
     def deco(obj):
         _REGISTRY.setdefault(kind, {})[name] = obj
+        if isinstance(obj, type) and "style" not in vars(obj):
+            obj.style = name
         return obj
     return deco
 

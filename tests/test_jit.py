@@ -47,3 +47,47 @@ def test_cold_cache_is_filled_once_for_all_kernels(tmp_path):
          " if not os.path.exists(d._cache._cache_file._index_path)])"],
         capture_output=True, text=True, env=dict(env, PYTHONPATH=ROOT), check=True)
     assert check.stdout.strip() == "[]", "kernels not compiled by the warm-up: " + check.stdout
+
+
+HELPER = """from numba import njit
+
+
+@njit(inline="always")
+def value():
+    return {value}
+"""
+KERNEL = """from numba import njit
+
+from .helper import value
+
+
+@njit(cache=True)
+def kernel():
+    return value()
+"""
+
+
+def test_editing_an_inlined_helper_recompiles_its_callers(tmp_path):
+    """The kernels' cache is keyed on the source of the whole kernels package
+    (dem2d/kernels/__init__.py): a kernel that inlines a helper from another file
+    is recompiled when only the helper changes (Numba alone would load the old
+    machine code, keyed on the kernel's own file).  Checked on a copy of the
+    package's cache set-up with a two-file kernel package."""
+    pkg = tmp_path / "kern"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text(open(os.path.join(ROOT, "dem2d", "kernels",
+                                                       "__init__.py")).read())
+    (pkg / "kernel.py").write_text(KERNEL)
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    env.pop("NUMBA_CACHE_DIR", None)
+    code = ("from kern.kernel import kernel\n"
+            "print(kernel(), sum(kernel.stats.cache_hits.values()))")
+
+    def run(value):
+        (pkg / "helper.py").write_text(HELPER.format(value=value))
+        return subprocess.run([sys.executable, "-c", code], capture_output=True,
+                              text=True, env=env, check=True).stdout.split()
+
+    assert run(1) == ["1", "0"]      # compiled, then cached
+    assert run(1) == ["1", "1"]      # loaded from the cache
+    assert run(2) == ["2", "0"]      # only the helper edited: recompiled

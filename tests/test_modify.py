@@ -93,3 +93,19 @@ def test_compute_pe_fix_sums_the_fixes_energies():
     pf = sim.modify.computes["pf"].scalar()
     pp = sim.modify.computes["pp"].scalar()
     assert pf == 0.0 and pp == sim.force.pair.eng_vdwl
+
+
+def test_thickness_is_asked_of_the_current_pair_style():
+    """The ParaView thickness, fix wall/gran and fix pour ask the pair style
+    (extract("thickness")): after a change to line/lj nothing stale is left."""
+    from dem2d.dump.vtk import type_thickness
+    sim = simulation(GRAN_HISTORY.replace("pair_coeff * * 1 1", "pair_coeff * * 0.7 0.7")
+                     + "fix 1 all nve/line\nrun 0 post no\n")
+    assert list(type_thickness(sim)) == [0.0, 0.7]
+    sim.input.one("pair_style line/lj 2.5")
+    sim.input.one("pair_coeff * * 1 1 1 1 2.5")
+    sim.input.one("run 0 post no")
+    assert type_thickness(sim) is None
+    sim.input.one(WALL.format(xmu=0.5).strip())
+    with pytest.raises(DemError, match="Fix wall/gran needs the rod thickness"):
+        sim.input.one("run 0 post no")

@@ -46,8 +46,8 @@ half-step velocity change.
 import numpy as np
 
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import contact_local as kernel
-from ..kernels.geometry import rod_ends
 from ..modify import Compute
 from ..registry import register
 
@@ -73,29 +73,13 @@ class ComputeContactLocal(Compute):
 
     def init(self):
         pair = self.sim.force.pair
-        if not hasattr(pair, "mflag"):
+        if pair is None or not pair.contacts_enable:
             raise DemError(f"Compute contact/local {self.id} requires a line/gran "
                            "pair style")
 
     def rows(self):
-        """All COLUMNS of this rank's contacts, shape (m, NCOL)."""
-        sim = self.sim
-        atom, nb, pair = sim.atom, sim.neighbor, sim.force.pair
-        sim.comm.forward_comm()
-        if pair.history:
-            pair.store.prepare()
-            hdisp, hact = pair.store.hdisp, pair.store.hact
-        else:
-            hdisp, hact = pair.empty_disp, pair.empty_act
-        nent = int(nb.nneigh)
-        out = np.empty((nent, kernel.NCOL))
-        ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, atom.nall)
-        m = kernel.contacts(atom.x, atom.v, atom.omega, ends, atom.type, atom.rmass,
-                            atom.tag, atom.mask, self.groupbit, atom.nlocal, nb.neigh,
-                            nb.firstneigh, nb.numneigh, bool(sim.force.newton_pair),
-                            pair.rad, pair.mflag, pair.coef, bool(pair.history),
-                            hdisp, hact, out)
-        return out[:m]
+        """All COLUMNS of this rank's contacts, shape (m, NCOL), from the pair style."""
+        return self.sim.force.pair.contacts(self.groupbit)
 
     def local(self):
         """The keywords' columns of this rank's contacts: (m,) or (m, k)."""
@@ -105,3 +89,7 @@ class ComputeContactLocal(Compute):
     def int_column(self, k):
         """Column k (0-based) holds integers (ids, types, flags)."""
         return self.keywords[k] in INT_COLUMNS
+
+
+register_warmup("compute cl all contact/local fn x\n"
+                "dump cl all local 1 {tmp}/contacts c_cl[1] c_cl[2]\n")

@@ -14,6 +14,7 @@ from ..registry import register
 @register("compute", "pressure")
 class ComputePressure(Compute):
     scalar_flag = vector_flag = True
+    pressflag = True
     needs_energy = True
 
     def __init__(self, sim, cid, group, args):

@@ -23,15 +23,12 @@ dem2d fixes add no virial (as in compute pressure), so ``fix`` adds nothing;
 ``bond angle dihedral improper kspace`` are accepted and add nothing either.
 """
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import DemError
-from ..kernels import line_gran as gran_kernel
-from ..kernels import line_lj as lj_kernel
-from ..kernels.geometry import rod_ends
 from ..modify import Compute, Fix
-from ..pair.line_gran import PairLineGran
-from ..pair.line_lj import PairLineLJ
 from ..registry import register
 
 KEYWORDS = ("ke", "pair", "fix", "virial", "bond", "angle", "dihedral", "improper",
@@ -65,7 +62,7 @@ class ComputeStressAtom(Compute):
             if temp is None:
                 raise DemError("Could not find compute stress/atom temperature "
                                f"compute ID {self.temp_id}")
-            if not hasattr(temp, "dof_compute"):
+            if not temp.tempflag:
                 raise DemError(f"Compute stress/atom temperature ID {self.temp_id} "
                                "does not compute temperature")
 
@@ -107,10 +104,9 @@ class ComputeStressAtom(Compute):
         if self.ke:
             v = atom.v[:n]
             if self.temp_id is not None:
-                bias = getattr(sim.modify.get_compute(self.temp_id), "velocity_bias",
-                               None)
+                bias = sim.modify.get_compute(self.temp_id).velocity_bias()
                 if bias is not None:
-                    v = v - bias()
+                    v = v - bias
             m = atom.rmass[:n] * sim.mvv2e
             s[:, 0] += m * v[:, 0] * v[:, 0]
             s[:, 1] += m * v[:, 1] * v[:, 1]
@@ -163,7 +159,7 @@ class StressTally(Fix):
 
 def pair_forces(sim, pair):
     """(i, j, F_ij) for every entry of the neighbor list: F_ij is the force of
-    rod j on rod i, from the pair style's own kernel.
+    rod j on rod i, from the pair style's own kernel (``Pair.pair_forces``).
 
     The kernel is run on an extended copy of the rods: one 'owned' copy of
     rod i per list entry, whose only neighbor is the (unowned) copy of rod j,
@@ -182,38 +178,33 @@ def pair_forces(sim, pair):
         return i, j, np.zeros((0, 2))
     idx = np.concatenate((i, np.arange(nall)))
     x = np.ascontiguousarray(atom.x[idx])
-    f = np.zeros_like(x)
-    torque = np.zeros(len(idx))
-    neigh = (npair + j).astype(np.int64)
-    first = np.arange(npair, dtype=np.int64)
-    ones = np.ones(npair, np.int64)
-    avec = atom.avec
-    line = np.ascontiguousarray(atom.line[idx])
-    atype = np.ascontiguousarray(atom.type[idx])
-    if isinstance(pair, PairLineLJ):
-        lj_kernel.compute(x, f, torque, line, avec.length, avec.theta, atype,
-                          npair, len(idx), neigh, first, ones, False, pair.cutsq,
-                          pair.cutsubsq, pair.epsilon, pair.sigma, False, np.zeros(4),
-                          *lj_kernel.subparticles(line, avec.length, atype, pair.subsize,
-                                                  len(idx)),
-                          np.zeros(npair), pair.skip_threshold(np.inf))
-    elif isinstance(pair, PairLineGran):
-        if pair.history:
-            pair.store.prepare()
-            h = (4 * entry[:, None] + np.arange(4)).ravel()
-            hdisp = np.ascontiguousarray(pair.store.hdisp[h])
-            hact = np.ascontiguousarray(pair.store.hact[h])
-        else:
-            hdisp, hact = pair.empty_disp, pair.empty_act
-        ends = rod_ends(x, line, avec.length, avec.theta, len(idx))
-        gran_kernel.compute(x, np.ascontiguousarray(atom.v[idx]),
-                            np.ascontiguousarray(atom.omega[idx]), f, torque, ends,
-                            atype, np.ascontiguousarray(atom.rmass[idx]),
-                            np.ascontiguousarray(atom.tag[idx]), npair, neigh, first,
-                            ones, False, pair.rad, pair.mflag, pair.coef,
-                            bool(pair.history), False, float(sim.update.dt), hdisp,
-                            hact, False, np.zeros(6), np.zeros(3, np.int64))
-    else:
-        raise DemError(f"Compute stress/atom does not support pair style "
-                       f"{sim.force.pair_style}")
-    return i, j, f[:npair]
+    copy = PairCopy(idx=idx, entry=entry, npair=npair, nall=len(idx), x=x,
+                    f=np.zeros_like(x), torque=np.zeros(len(idx)),
+                    neigh=(npair + j).astype(np.int64),
+                    first=np.arange(npair, dtype=np.int64),
+                    ones=np.ones(npair, np.int64),
+                    line=np.ascontiguousarray(atom.line[idx]),
+                    type=np.ascontiguousarray(atom.type[idx]))
+    pair.pair_forces(copy)
+    return i, j, copy.f[:npair]
+
+
+@dataclass
+class PairCopy:
+    """The extended rods of ``pair_forces``: copy k < npair of rod idx[k] (list
+    entry entry[k]) has one neighbor, neigh[k]; per-rod arrays are indexed by
+    copy.  A pair style's ``pair_forces`` runs its kernel on it (newton off)
+    and leaves the forces in ``f``."""
+
+    idx: np.ndarray
+    entry: np.ndarray
+    npair: int
+    nall: int
+    x: np.ndarray
+    f: np.ndarray
+    torque: np.ndarray
+    neigh: np.ndarray
+    first: np.ndarray
+    ones: np.ndarray
+    line: np.ndarray
+    type: np.ndarray

@@ -10,6 +10,7 @@ from ..registry import register
 @register("compute", "temp")
 class ComputeTemp(Compute):
     scalar_flag = vector_flag = True
+    tempflag = True
     extvector = True            # the KE tensor is extensive (thermo normalises it)
 
     def __init__(self, sim, cid, group, args):

@@ -24,8 +24,7 @@ class ComputeTempDeform(ComputeTemp):
         super().__init__(sim, cid, group, args)
 
     def init(self):
-        deform = [f for f in self.sim.modify.fixes.values()
-                  if getattr(f, "style", "") == "deform"]
+        deform = self.sim.modify.fixes_by_style("deform")
         if not deform:
             self.sim.warning("Using compute temp/deform with no fix deform defined")
         elif any(f.remap != "v" for f in deform):

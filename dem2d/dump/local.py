@@ -141,7 +141,7 @@ def local_compute(sim, name, what):
     if name not in sim.modify.computes:
         raise DemError(f"Could not find {what} compute ID {name}")
     comp = sim.modify.computes[name]
-    if not getattr(comp, "local_flag", False):
+    if not comp.local_flag:
         raise DemError(f"{what.capitalize()} compute {name} does not compute local "
                        "info")
     return comp

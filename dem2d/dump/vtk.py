@@ -41,10 +41,7 @@ VTK_LINE = 3
 def type_thickness(sim):
     """Per-type rod thickness (index = type), or None."""
     pair = sim.force.pair
-    value = getattr(pair, "type_thickness", None)
-    if value is None:
-        value = getattr(sim.atom, "type_thickness", None)
-    return None if value is None else np.asarray(value, float)
+    return None if pair is None else pair.extract("thickness")
 
 
 class DumpRods(DumpCustom):

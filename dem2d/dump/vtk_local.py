@@ -13,6 +13,7 @@ index; colour the lines by ``fn`` and set their width to show the chains.
 
 import numpy as np
 
+from ..compute.contact_local import ComputeContactLocal
 from ..errors import DemError
 from ..kernels.contact_local import COLUMNS
 from ..registry import register
@@ -32,7 +33,7 @@ class DumpVTKLocal(DumpVTK):
             raise DemError("Illegal dump vtk/local command: expected one c_ID of a "
                            "compute contact/local")
         comp = local_compute(sim, args[0][2:], "dump vtk/local")
-        if not hasattr(comp, "rows"):
+        if not isinstance(comp, ComputeContactLocal):
             raise DemError(f"Dump vtk/local needs a compute contact/local, "
                            f"{comp.id} is {comp.style}")
         super().__init__(sim, did, group, every, filename, [])

@@ -95,8 +95,7 @@ class FixDeform(Fix):
     def init(self):
         sim = self.sim
         dom = sim.domain
-        others = [f for f in sim.modify.fixes.values()
-                  if f is not self and getattr(f, "style", "") == "deform"]
+        others = [f for f in sim.modify.fixes_by_style("deform") if f is not self]
         if others:
             raise DemError("More than one fix deform")
         dom.deform_vremap = self.remap == "v"

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..args import number
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import body_forces
 from ..modify import Fix
 from ..registry import register
@@ -62,3 +63,6 @@ class FixGravity(Fix):
         x = sim.domain.unmap(atom.x[:n][sel], atom.image[:n][sel])
         local = -float(np.sum(atom.rmass[:n][sel] * (x @ self._acc())))
         return float(sim.world.allreduce(local))
+
+
+register_warmup("fix 3 all gravity 1.0 vector 0 -1 0\n")

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..args import integer, number
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import langevin as kernel
 from ..modify import Fix
 from ..registry import register
@@ -112,3 +113,6 @@ class FixLangevin(Fix):
             sim.world.Allreduce(np.array([sx, sy]), total)
             sel = np.flatnonzero(atom.mask[:n] & self.groupbit)
             atom.f[sel] -= total / self.count
+
+
+register_warmup("fix 5 all langevin 1.0 1.0 1.0 5 angmom 1.0 zero yes\n")

@@ -35,6 +35,7 @@ from ..args import integer, number
 from ..atom_vec_line import FIELDS_RESTART, layout
 from ..create_lines import _insert_many
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import pour as kernel
 from ..modify import Fix
 from ..registry import register
@@ -68,8 +69,7 @@ class FixPour(Fix):
         if self.lens is None:
             raise DemError("Fix pour needs the rod lengths: length one L | "
                            "range Llo Lhi | poly N L1 P1 ...")
-        gravity = [f for f in sim.modify.fixes.values()
-                   if getattr(f, "style", None) == "gravity"]
+        gravity = sim.modify.fixes_by_style("gravity")
         if not gravity:
             raise DemError("No fix gravity defined for fix pour")
         self.grav = self._gravity(gravity[0])
@@ -209,6 +209,9 @@ class FixPour(Fix):
         return float(fix.magnitude)
 
     # ---- sizes ---------------------------------------------------------------
+    def extract(self, name):
+        return self.max_insert_length() if name == "max_length" else None
+
     def max_insert_length(self):
         """Longest rod this fix will insert (pair line/gran sizes its cutoff)."""
         if self.lens[0] == "one":
@@ -233,15 +236,14 @@ class FixPour(Fix):
         sim = self.sim
         if sim.domain.triclinic:
             raise DemError("Cannot use fix pour with triclinic box")
-        gravity = [f for f in sim.modify.fixes.values()
-                   if getattr(f, "style", None) == "gravity"]
+        gravity = sim.modify.fixes_by_style("gravity")
         if not gravity:
             raise DemError("No fix gravity defined for fix pour")
         if self._gravity(gravity[0]) != self.grav:
             raise DemError("Gravity changed since fix pour was created")
         if sim.update.dt != self.dt:
             raise DemError("Cannot change timestep with fix pour")
-        thick = sim.atom.type_thickness
+        thick = sim.force.pair.extract("thickness") if sim.force.pair else None
         if thick is None or not thick[self.ntype] > 0:
             raise DemError(f"Fix pour needs the thickness of type {self.ntype}: define "
                            "a line/gran pair style and its pair_coeff first")
@@ -351,7 +353,7 @@ class FixPour(Fix):
         line = atom.line[:n]
         length = np.where(line >= 0, atom.avec.length[np.maximum(line, 0)], 0.0)
         theta = np.where(line >= 0, atom.avec.theta[np.maximum(line, 0)], 0.0)
-        rad = 0.5 * np.asarray(atom.type_thickness, float)[atom.type[:n]]
+        rad = 0.5 * self.sim.force.pair.extract("thickness")[atom.type[:n]]
         delta = 0.5 * length + rad + 0.5 * self.max_insert_length() + self.rad
         lo = np.array([self.lo[0], lo_y])
         hi = np.array([self.hi[0], hi_y])
@@ -417,3 +419,23 @@ class FixPour(Fix):
 def _need(rest, n, key):
     if len(rest) < n:
         raise DemError(f"Illegal fix pour {key}: missing value")
+
+
+# rods created at random (create_lines), more poured in
+register_warmup(script="""units lj
+dimension 2
+atom_style line
+boundary p f p
+region box block 0 20 0 20 -0.5 0.5
+create_box 1 box
+region feed block 0 20 10 20 -0.5 0.5
+region low block 0 20 0 8 -0.5 0.5
+create_lines 2 type 1 length 1.0 thickness 1.0 density 1.0 region low seed 3
+pair_style line/gran/hooke 1000 NULL 1.0 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+timestep 0.001
+fix 1 all nve/line
+fix 2 all gravity 1.0 vector 0 -1 0
+fix 3 all pour 4 1 7 region feed length one 1.0
+run 2
+""")

@@ -11,6 +11,7 @@ import numpy as np
 
 from ..args import integer, number
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import body_forces
 from ..modify import Fix
 from ..registry import register
@@ -52,3 +53,6 @@ class FixViscous(Fix):
         body_forces.viscous(atom.f, atom.torque, atom.v, atom.omega, atom.type,
                             atom.mask, np.int64(self.groupbit), atom.nlocal,
                             float(self.gamma), float(self.gamma_r), self.ratio)
+
+
+register_warmup("fix 4 all viscous 0.1 angular 0.1\n")

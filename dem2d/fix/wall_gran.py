@@ -48,6 +48,7 @@ from mpi4py import MPI
 from ..args import number
 from ..errors import DemError
 from ..granular import GranModel, report_contact_time
+from ..jit import register_warmup
 from ..kernels import wall_gran as kernel
 from ..modify import Fix
 from ..registry import register
@@ -176,10 +177,13 @@ class FixWallGran(Fix):
         update = self.sim.update
         return update.atime + (update.ntimestep - update.atimestep) * update.dt
 
+    def lost_atoms_hint(self):
+        return " (rods left the box, e.g. through a wall: reduce the timestep)"
+
     def init(self):
         sim = self.sim
         atom = sim.atom
-        thick = atom.type_thickness
+        thick = sim.force.pair.extract("thickness") if sim.force.pair else None
         if thick is None or not np.all(thick[1:] > 0):
             raise DemError("Fix wall/gran needs the rod thickness of every type: "
                            "define a line/gran pair style and its pair_coeff first")
@@ -346,3 +350,6 @@ class FixWallGran(Fix):
         local = atom.map_tags(tags) if len(tags) else np.zeros(0, np.int64)
         keep = local >= 0
         self.hist[local[keep]] = np.asarray(data["hist"], float).reshape(-1, NHIST)[keep]
+
+
+register_warmup("fix 2 all wall/gran hooke/history 1000 NULL 1.0 NULL 0.5 1 yplane 0.6 NULL\n")

@@ -20,15 +20,20 @@ from ..errors import DemError
 from ..fix.contact_history import FixContactHistory
 from ..force import Pair
 from ..granular import GranModel, report_contact_time
+from ..jit import register_warmup
+from ..kernels import contact_local as contact_kernel
 from ..kernels import line_gran as kernel
 from ..kernels.geometry import rod_ends
 from ..registry import register
+
+TERMS = 4       # history slots per neighbor entry: hdisp[4 jj + k] (vertex-segment terms)
 
 
 class PairLineGran(Pair):
     model_name = None
     needs_rotation_check = True
     needs_ghost_velocity = True
+    contacts_enable = True
 
     def __init__(self, sim, args):
         super().__init__(sim)
@@ -48,6 +53,49 @@ class PairLineGran(Pair):
 
     def release(self):
         FixContactHistory.uninstall(self.sim)
+
+    def extract(self, name):
+        return self.thickness if name == "thickness" else None
+
+    def pair_forces(self, c):
+        """Each listed pair's force alone, on compute stress/atom's extended copy
+        (friction history read for the copy's entries, not advanced)."""
+        atom = self.sim.atom
+        if self.history:
+            self.store.prepare()
+            h = (TERMS * c.entry[:, None] + np.arange(TERMS)).ravel()
+            hdisp = np.ascontiguousarray(self.store.hdisp[h])
+            hact = np.ascontiguousarray(self.store.hact[h])
+        else:
+            hdisp, hact = self.empty_disp, self.empty_act
+        ends = rod_ends(c.x, c.line, atom.avec.length, atom.avec.theta, c.nall)
+        kernel.compute(c.x, np.ascontiguousarray(atom.v[c.idx]),
+                       np.ascontiguousarray(atom.omega[c.idx]), c.f, c.torque, ends,
+                       c.type, np.ascontiguousarray(atom.rmass[c.idx]),
+                       np.ascontiguousarray(atom.tag[c.idx]), c.npair, c.neigh, c.first,
+                       c.ones, False, self.rad, self.mflag, self.coef, bool(self.history),
+                       False, float(self.sim.update.dt), hdisp, hact, False, np.zeros(6),
+                       np.zeros(3, np.int64))
+
+    def contacts(self, groupbit):
+        """compute contact/local's rows (all COLUMNS) of this rank's touching pairs,
+        from the current state with the friction history read, not advanced."""
+        sim = self.sim
+        atom, nb = sim.atom, sim.neighbor
+        sim.comm.forward_comm()
+        if self.history:
+            self.store.prepare()
+            hdisp, hact = self.store.hdisp, self.store.hact
+        else:
+            hdisp, hact = self.empty_disp, self.empty_act
+        out = np.empty((int(nb.nneigh), contact_kernel.NCOL))
+        ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, atom.nall)
+        m = contact_kernel.contacts(atom.x, atom.v, atom.omega, ends, atom.type,
+                                    atom.rmass, atom.tag, atom.mask, groupbit,
+                                    atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
+                                    bool(sim.force.newton_pair), self.rad, self.mflag,
+                                    self.coef, bool(self.history), hdisp, hact, out)
+        return out[:m]
 
     def coeff(self, args):
         if len(args) != 4:
@@ -80,15 +128,15 @@ class PairLineGran(Pair):
             raise DemError(f"Pair style line/gran/{self.model_name} requires line "
                            "particles (lineflag 1) only")
         self.rad = 0.5 * self.thickness
-        atom.type_thickness = self.thickness.copy()
         lengths = atom.avec.property("length", n)
         self.maxlen = float(sim.world.allreduce(float(lengths.max()) if n else 0.0,
                                                 op=MPI.MAX))
         # rods a fix will insert (fix pour) count too, as LAMMPS's pair gran
         # asks fix pour for its largest radius
         for fix in sim.modify.fixes.values():
-            if hasattr(fix, "max_insert_length"):
-                self.maxlen = max(self.maxlen, fix.max_insert_length())
+            length = fix.extract("max_length")
+            if length is not None:
+                self.maxlen = max(self.maxlen, length)
         self.rsum = self.rad[:, None] + self.rad[None, :]
         self.coef = self.model.coef
         self.mflag = np.int64(self.model.model)
@@ -198,3 +246,6 @@ class PairLineGranHookeHistory(PairLineGran):
 @register("pair", "line/gran/hertz/history")
 class PairLineGranHertzHistory(PairLineGran):
     model_name = "hertz/history"
+
+
+register_warmup(pair="gran")

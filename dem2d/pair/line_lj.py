@@ -11,6 +11,7 @@ import numpy as np
 from ..args import number
 from ..errors import DemError
 from ..force import Pair
+from ..jit import register_warmup
 from ..kernels import line_lj as kernel
 from ..registry import register
 
@@ -123,6 +124,16 @@ class PairLineLJ(Pair):
            sim.force.newton_pair, self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
            eflag, self.out, *self._subparticles(nall), segd2, self.skip_threshold(drift))
 
+    def pair_forces(self, c):
+        """Each listed pair's force alone, on compute stress/atom's extended copy."""
+        avec = self.sim.atom.avec
+        kernel.compute(c.x, c.f, c.torque, c.line, avec.length, avec.theta, c.type,
+                       c.npair, c.nall, c.neigh, c.first, c.ones, False, self.cutsq,
+                       self.cutsubsq, self.epsilon, self.sigma, False, np.zeros(4),
+                       *kernel.subparticles(c.line, avec.length, c.type, self.subsize,
+                                            c.nall),
+                       np.zeros(c.npair), self.skip_threshold(np.inf))
+
     def explain_nonfinite(self):
         """Called on every rank when a force came out NaN or infinite: the
         line/lj cause is two sub-particles at zero distance."""
@@ -136,3 +147,6 @@ class PairLineLJ(Pair):
         if sim.world.allreduce(int(n), op=MPI.SUM):
             raise DemError("Two line/lj sub-particles are at zero distance at step "
                            f"{sim.update.ntimestep}")
+
+
+register_warmup(pair="lj")
