@@ -86,10 +86,15 @@ def run_dem2d(script_text, workdir, nprocs=1, args=(), check=True, timeout=600,
     path = os.path.join(workdir, input_name)
     with open(path, "w") as fh:
         fh.write(script_text)
-    env = dict(os.environ, PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    proc = subprocess.run(dem2d_cmd(nprocs) + [input_name, "-log", "log.dem2d", *args],
-                          cwd=workdir, capture_output=True, text=True, env=env,
-                          timeout=timeout)
+    argv = [input_name, "-log", "log.dem2d", *args]
+    if nprocs == 1:         # one rank: the CLI entry point in this process
+        from inprocess import run
+        proc = run(argv, workdir)
+    else:
+        env = dict(os.environ,
+                   PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+        proc = subprocess.run(dem2d_cmd(nprocs) + argv, cwd=workdir, capture_output=True,
+                              text=True, env=env, timeout=timeout)
     if check and proc.returncode != 0:
         raise RuntimeError(f"dem2d failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n"
                            f"{proc.stderr[-3000:]}")

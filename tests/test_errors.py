@@ -7,6 +7,7 @@ import sys
 
 import pytest
 
+import inprocess
 from lammps_ref import mpirun_path
 from scenes import ROOT
 
@@ -109,6 +110,8 @@ CASES = {
 
 
 def run(args, cwd, nprocs=1):
+    if nprocs == 1:         # the CLI entry point in this process
+        return inprocess.run(args, cwd, env={"DEM2D_DEBUG": "0"})
     cmd = [sys.executable, "-m", "dem2d", *args]
     if nprocs > 1:
         cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
