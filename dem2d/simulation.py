@@ -6,7 +6,10 @@ reach everything through it: ``sim.atom``, ``sim.domain``, ``sim.comm``,
 ``sim.group``, ``sim.variable``, ``sim.input``.
 """
 
+from __future__ import annotations
+
 import sys
+from typing import IO, Iterable, Sequence
 
 from mpi4py import MPI
 
@@ -14,8 +17,9 @@ from .errors import DemError
 
 
 class Simulation:
-    def __init__(self, world=None, screen=sys.stdout, logname="log.dem2d",
-                 echo=None, cli_vars=()):
+    def __init__(self, world: MPI.Comm | None = None, screen: IO[str] | None = sys.stdout,
+                 logname: str | None = "log.dem2d", echo: str | None = None,
+                 cli_vars: Iterable[tuple[str, Sequence[str]]] = ()):
         from .atom import Atom
         from .comm import Comm
         from .domain import Domain
@@ -60,7 +64,7 @@ class Simulation:
         _units.set_units(self, "lj")
 
     # ---- screen and log -------------------------------------------------
-    def open_log(self, path, append=False):
+    def open_log(self, path: str | None, append: bool = False) -> None:
         """Switch the log file (LAMMPS ``log`` command / ``-log``)."""
         if self.me != 0:
             return
@@ -74,7 +78,7 @@ class Simulation:
         except OSError as exc:
             raise DemError(f"Cannot open logfile {path}: {exc.strerror}")
 
-    def message(self, text, screen=True, log=True):
+    def message(self, text: str, screen: bool = True, log: bool = True) -> None:
         """Print a line on rank 0 to the screen and/or the log file."""
         if self.me != 0:
             return
@@ -86,15 +90,15 @@ class Simulation:
         if log and self.logfile is not None:
             self.logfile.write(text + "\n")
 
-    def warning(self, text):
+    def warning(self, text: str) -> None:
         self.message(f"WARNING: {text}")
 
-    def flush(self):
+    def flush(self) -> None:
         for stream in (self.screen, self.logfile):
             if stream is not None:
                 stream.flush()
 
-    def close(self):
+    def close(self) -> None:
         self.output.close()
         self.flush()
         if self.logfile is not None:
@@ -102,6 +106,6 @@ class Simulation:
             self.logfile = None
 
     # ---- helpers used by many styles -----------------------------------
-    def require_box(self, what):
+    def require_box(self, what: str) -> None:
         if not self.domain.box_exist:
             raise DemError(f"{what} command before simulation box is defined")
