@@ -31,7 +31,6 @@ SLOW = {
     "test_rodgen.py": None,
     "test_restart.py": None,
     "test_dump_kill.py": None,
-    "test_runtime_faults.py": None,
 }
 
 

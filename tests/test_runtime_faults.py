@@ -6,6 +6,7 @@ import sys
 
 import pytest
 
+import inprocess
 from lammps_ref import mpirun_path
 from scenes import ROOT
 
@@ -57,10 +58,7 @@ run {run}
 def run(tmp_path, text, data):
     (tmp_path / "in.run").write_text(text)
     (tmp_path / "data.rods").write_text(data)
-    env = dict(os.environ, PYTHONPATH=ROOT)
-    return subprocess.run([sys.executable, "-m", "dem2d", "in.run", "-log", "none"],
-                          cwd=tmp_path, capture_output=True, text=True, env=env,
-                          timeout=120)
+    return inprocess.run(["in.run", "-log", "none"], tmp_path, env={"DEM2D_DEBUG": "0"})
 
 
 FLYING = two_rods((2, 5, 4, 5), (12, 15, 14, 15))
