@@ -20,17 +20,36 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 MPI_CALLS = re.compile(r"mpirun|nprocs\s*=\s*[2-9]|NPROCS")
 LAMMPS_CALLS = re.compile(r"\brun_lmp\b|\blmp_path\b|\bhave_lmp\b|lammps_ref\.run|run_lammps")
 
-# in-process tests measured above ~5 s each on the 2-core machine
+# one-rank tests that took 4 s or more each in the full suite on the 2-core
+# machine under load (pytest --durations=0); None: every test of the file
 SLOW = {
-    "test_contact_local.py": {"test_static_pile_and_force_chain_file"},
-    "test_granular_energy.py": None,          # None: every test of the file
-    "test_granular_collisions.py": None,
-    "test_granular_walls.py": None,
-    "test_stability_faults.py": None,
-    "test_fuzz.py": None,
-    "test_rodgen.py": None,
-    "test_restart.py": None,
+    "test_balance.py": {"test_balance_errors"},
+    "test_contact_local.py": {"test_contact_forces_sum_to_pair_forces"},
+    "test_create_lines.py": {"test_lattice_and_errors"},
     "test_dump_kill.py": None,
+    "test_log.py": None,
+    "test_moving_walls.py": {"test_piston_on_a_bed_of_rods_feels_p_times_l",
+                             "test_restart_with_a_piston_continues_bit_for_bit",
+                             "test_sheared_floor_drags_a_rod_at_xmu_g_up_to_vshear"},
+    "test_mpi.py": None,
+    "test_pour.py": None,
+    "test_restart.py": None,
+    "test_restitution_input.py": {"test_end_to_end", "test_rod_bouncing_on_floor"},
+    "test_rodgen.py": {"test_segment_distance_cases", "test_large_n_is_quick",
+                       "test_non_crossing_bruteforce", "test_default_scene_runs"},
+    "test_runtime_faults.py": {"test_coincident_sub_particles_stop_with_step",
+                               "test_dangerous_builds_are_counted", "test_lost_rods_ignore",
+                               "test_lost_rods_through_fixed_boundary_is_an_error",
+                               "test_lost_rods_warn"},
+    "test_specialisation.py": {
+        "test_energy_every_step_or_only_at_output_gives_same_trajectory",
+        "test_free_rods_without_pair_style_move_ballistically"},
+    "test_stress_atom.py": None,
+    "test_thermo_keywords.py": None,
+    "test_triclinic_files.py": None,
+    "test_velocity_energy.py": None,
+    "test_vtk.py": {"test_vtu_frames_read_by_vtk"},
+    "test_write_data.py": None,
 }
 
 
