@@ -28,6 +28,7 @@ class Fix:
     hooks = ()
     time_integrate = False
     extensive = False
+    extvector = None                # vector extensive, if it differs from the scalar
     per_atom = False    # per-rod state carried through Atom.extra (Modify registers it)
 
     def __init__(self, sim: Simulation, fid: str, group: str, args: Sequence[str]):
