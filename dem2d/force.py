@@ -1,26 +1,33 @@
 """Force: the pair style and the newton setting (LAMMPS's Force)."""
 
-import math
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
 
 import numpy as np
 
 from .errors import DemError
 from .registry import lookup
 
+if TYPE_CHECKING:
+    from .simulation import Simulation
+
 
 class Force:
-    def __init__(self, sim):
+    def __init__(self, sim: Simulation):
         self.sim = sim
-        self.pair = None
+        self.pair: Pair | None = None
         self.pair_style = None
         self.pair_args = []
         self.pair_coeffs = []
         self.newton_pair = True
         self.newton_bond = True
 
-    def set_pair_style(self, args):
+    def set_pair_style(self, args: Sequence[str]) -> None:
         if not args:
             raise DemError("Illegal pair_style command: missing style")
+        if self.pair is not None and args[0] != self.pair_style:
+            self.pair.release()         # a new style: drop what the old one installed
         if args[0] == "none":
             self.pair, self.pair_style = None, "none"
             return
@@ -30,7 +37,7 @@ class Force:
         self.pair_args = list(args[1:])     # restart files replay these
         self.pair_coeffs = []
 
-    def pair_coeff(self, args):
+    def pair_coeff(self, args: Sequence[str]) -> None:
         self.pair.ensure_allocated()
         self.pair.coeff(args)
         self.pair_coeffs.append(list(args))
@@ -54,19 +61,24 @@ class Pair:
     centre-centre distance at which two rods of types i, j can interact) used
     for neighbor lists and ghosts.  As in LAMMPS, ``pair_style`` may come
     before the box exists: the tables are made at the first ``pair_coeff``
-    (or at the run), when the number of types is known.
+    (or at the run), when the number of types is known.  Everything else a
+    style may offer is a method or flag here with a do-nothing default (as
+    LAMMPS's virtuals), so callers never probe for attributes.
     """
 
-    needs_rotation_check = False
-    needs_ghost_velocity = False
+    style = ""
+    needs_rotation_check = False    # rotation moves contact points: skin counts it
+    needs_ghost_velocity = False    # damping needs ghost v and omega
+    skips_far_pairs = False         # the neighbor list keeps segment distances
+    contacts_enable = False         # contacts() gives compute contact/local rows
 
-    def __init__(self, sim):
+    def __init__(self, sim: Simulation):
         self.sim = sim
         self.ntypes = 0             # known once allocated
         self.eng_vdwl = 0.0
         self.virial = np.zeros(3)   # xx, yy, xy
 
-    def ensure_allocated(self):
+    def ensure_allocated(self) -> None:
         """Make the per-type tables once the box (and so ntypes) exists."""
         if self.ntypes:
             return
@@ -77,10 +89,10 @@ class Pair:
         self.setflag = np.zeros((nt + 1, nt + 1), bool)
         self.allocate(nt + 1)
 
-    def allocate(self, n):
+    def allocate(self, n: int) -> None:
         """Per-type tables of size ``n`` = ntypes + 1 (subclasses)."""
 
-    def type_bounds(self, word):
+    def type_bounds(self, word: str) -> tuple[int, int]:
         """LAMMPS type ranges: ``*``, ``n*``, ``*n``, ``m*n``, or a number."""
         nt = self.ntypes
         try:
@@ -96,7 +108,7 @@ class Pair:
             raise DemError(f"Numeric index {word} is out of bounds (1-{nt})")
         return lo, hi
 
-    def type_pairs(self, wi, wj):
+    def type_pairs(self, wi: str, wj: str) -> list[tuple[int, int]]:
         ilo, ihi = self.type_bounds(wi)
         jlo, jhi = self.type_bounds(wj)
         pairs = [(i, j) for i in range(ilo, ihi + 1) for j in range(max(jlo, i), jhi + 1)]
@@ -104,18 +116,54 @@ class Pair:
             raise DemError("Incorrect args for pair coefficients")
         return pairs
 
-    def check_coeffs(self):
+    # ---- what every style implements ------------------------------------------
+    def coeff(self, args: Sequence[str]) -> None:
+        """``pair_coeff I J ...``: validate and fill the per-type-pair tables."""
+        raise NotImplementedError
+
+    def init(self) -> None:
+        """Before a run: check coefficients, derive what ``compute`` needs."""
+        self.check_coeffs()
+
+    def centre_cutoff(self) -> np.ndarray:
+        """Per type pair (ntypes+1 square), the largest centre distance that interacts."""
+        raise NotImplementedError
+
+    def compute(self, eflag: bool) -> None:
+        """Forces and torques on owned and ghost rods; energy and virial if eflag."""
+        raise NotImplementedError
+
+    # ---- optional capabilities (do-nothing defaults) ---------------------------
+    def release(self) -> None:
+        """Undo what the style set up elsewhere (internal fixes); called when replaced."""
+
+    def extract(self, name: str) -> Any:
+        """A named quantity other styles may ask for (LAMMPS's Pair::extract), or
+        None.  ``"thickness"``: per-type rod thickness [distance], index = type."""
+        return None
+
+    def segment_cutoff(self) -> np.ndarray:
+        """Per type pair, the segment distance beyond which rods cannot interact
+        (0: no pruning by segment distance)."""
+        return np.zeros((self.ntypes + 1, self.ntypes + 1))
+
+    def report_overlaps(self) -> None:
+        """At run setup: say how the rods overlap (granular styles)."""
+
+    def explain_nonfinite(self) -> None:
+        """Before a non-finite force error: print what the style knows about it."""
+
+    def pair_forces(self, copy: Any) -> None:
+        """Fill ``copy.f`` with each listed pair's force alone (compute stress/atom:
+        see ``PairCopy`` there); styles that can implement it."""
+        raise DemError(f"Compute stress/atom does not support pair style {self.style}")
+
+    def contacts(self, groupbit: int) -> np.ndarray:
+        """Rows of compute contact/local for this rank's touching pairs."""
+        raise DemError(f"Pair style {self.style} gives no contact rows")
+
+    def check_coeffs(self) -> None:
         for i in range(1, self.ntypes + 1):
             for j in range(i, self.ntypes + 1):
                 if not self.setflag[i, j]:
                     raise DemError("All pair coeffs are not set")
-
-    @staticmethod
-    def number(word, what):
-        try:
-            value = float(word)
-        except ValueError:
-            raise DemError(f"Expected a number for {what}, got '{word}'")
-        if not math.isfinite(value):
-            raise DemError(f"Expected a finite number for {what}, got '{word}'")
-        return value

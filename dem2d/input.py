@@ -14,6 +14,7 @@ import os
 import sys
 
 from . import registry
+from .args import yes_no
 from .errors import DemError
 
 _QUOTES = ('"""', '"', "'")  # longest first, so """ is not taken for "
@@ -100,12 +101,6 @@ def _read_lines(path, world=None, data=None):
         err.where = (path, data[:exc.start].count(b"\n") + 1)
         raise err from None
     return text.removeprefix("\ufeff").splitlines()
-
-
-def _yes_no(command, key, value):
-    if value not in ("yes", "no"):
-        raise DemError(f"Illegal {command} command: {key} must be yes or no")
-    return value == "yes"
 
 
 class _ScriptFile:
@@ -375,9 +370,9 @@ class Input:
             if key in ("file", "append"):
                 path, mode = value, "w" if key == "file" else "a"
             elif key == "screen":
-                screen = _yes_no("print", key, value)
+                screen = yes_no(value, key, "print")
             elif key == "universe":
-                _yes_no("print", key, value)  # one partition: nothing extra to do
+                yes_no(value, key, "print")  # one partition: nothing extra to do
             else:
                 raise DemError(f"Illegal print command: unknown keyword {key}")
         self.sim.message(text, screen=screen, log=True)

@@ -62,9 +62,10 @@ class Verlet:
         else:
             sim.modify.call("setup_pre_neighbor")
         self.force_compute(update.ntimestep, setup=True)
-        if hasattr(sim.force.pair, "report_overlaps"):
+        if sim.force.pair is not None:
             sim.force.pair.report_overlaps()
         sim.modify.setup()
+        self.check_finite(update.ntimestep)     # after the fixes' post_force
         if restart is not None:
             restart.finish()
         mem = (sim.atom.avec.memory_usage() + sim.neighbor.memory_usage()
@@ -98,7 +99,6 @@ class Verlet:
         if sim.force.newton_pair:
             sim.comm.reverse_comm()
             sim.timer.stamp("Comm")
-        self.check_finite(step)
 
     def check_finite(self, step):
         """Stop with the step and rod id when a force or torque is NaN or infinite."""
@@ -108,7 +108,7 @@ class Verlet:
         if sim.nprocs > 1:
             bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
         if bad != BIG_TAG:
-            if hasattr(sim.force.pair, "explain_nonfinite"):
+            if sim.force.pair is not None:
                 sim.force.pair.explain_nonfinite()
             raise_nonfinite(sim, step)
 
@@ -144,6 +144,7 @@ class Verlet:
                 timer.stamp("Comm")
             self.force_compute(step)
             modify.call("post_force")
+            self.check_finite(step)
             modify.call("final_integrate")
             modify.call("end_of_step")
             timer.stamp("Modify")

@@ -1,7 +1,7 @@
 """Thermo output and the dump schedule (LAMMPS's Output + Thermo)."""
 
 from . import thermo_layout as layout
-from .args import Args
+from .args import Args, integer, yes_no
 from .errors import DemError
 
 HEADER = {"step": "Step", "elapsed": "Elapsed", "time": "Time", "dt": "Dt",
@@ -75,9 +75,9 @@ class Thermo:
             if val is None:
                 raise DemError(f"Illegal thermo_modify {key}: missing value")
             if key == "norm":
-                self.normuser = _yes_no(val, "thermo_modify norm")
+                self.normuser = yes_no(val, "norm", "thermo_modify")
             elif key == "flush":
-                self.flush = _yes_no(val, "thermo_modify flush")
+                self.flush = yes_no(val, "flush", "thermo_modify")
             elif key == "lost":
                 if val not in ("error", "warn", "ignore"):
                     raise DemError("Illegal thermo_modify lost value")
@@ -98,13 +98,13 @@ class Thermo:
                 if comp is None:
                     raise DemError(f"Could not find thermo_modify {key} ID {val}")
                 if key == "temp":
-                    if not hasattr(comp, "dof_compute"):
+                    if not comp.tempflag:
                         raise DemError(f"Thermo_modify temperature ID {val} does not "
                                        "compute temperature")
                     self.temp_id = val
                     self.link_press()
                 else:
-                    if getattr(comp, "style", "") != "pressure":
+                    if not comp.pressflag:
                         raise DemError(f"Thermo_modify pressure ID {val} does not "
                                        "compute pressure")
                     self.press_id = val
@@ -194,10 +194,12 @@ class Thermo:
             return sim.variable.compute_equal(name)
         obj = sim.modify.get_compute(name) if kind == "c_" else sim.modify.get_fix(name)
         value = obj.scalar() if idx is None else obj.vector()[idx - 1]
-        ext = getattr(obj, "extensive", False)
+        ext = obj.extensive
         if idx is not None:
-            extlist = getattr(obj, "extlist", None)
-            ext = extlist[idx - 1] if extlist else getattr(obj, "extvector", ext)
+            if obj.extlist:
+                ext = obj.extlist[idx - 1]
+            elif obj.extvector is not None:
+                ext = obj.extvector
         if ext and self.normflag:
             value /= max(sim.atom.natoms, 1)
         return float(value)
@@ -249,21 +251,14 @@ class Thermo:
             return
         step = sim.update.ntimestep
         if self.lost == "error":
-            hint = ""
-            if any(getattr(f, "style", "") == "wall/gran" for f in sim.modify.fixes.values()):
-                hint = " (rods left the box, e.g. through a wall: reduce the timestep)"
+            hints = [f.lost_atoms_hint() for f in sim.modify.fixes.values()]
+            hint = next((h for h in hints if h), "")
             raise DemError(f"Lost atoms: original {before} current {now} at step "
                            f"{step}{hint}")
         if not self.lostbefore:
             sim.warning(f"Lost atoms: original {before} current {now} at step {step}")
         self.lostbefore = True
         sim.atom.natoms = now
-
-
-def _yes_no(val, what):
-    if val not in ("yes", "no"):
-        raise DemError(f"Illegal {what} value {val}: expected yes or no")
-    return val == "yes"
 
 
 class Output:
@@ -290,12 +285,7 @@ class Output:
     def set_thermo_every(self, args):
         if len(args) != 1:
             raise DemError("Illegal thermo command: expected N")
-        try:
-            n = int(args[0])
-        except ValueError:
-            raise DemError(f"Illegal thermo value {args[0]}")
-        if n < 0:
-            raise DemError("Illegal thermo value: must be >= 0")
+        n = integer(args[0], "N", "thermo", lo=0)
         self.thermo.every = n
 
     # ---- schedule ---------------------------------------------------------------

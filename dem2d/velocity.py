@@ -21,7 +21,7 @@ scaled to T.  ``dist gaussian`` uses LAMMPS's Gaussian.  ``bias yes`` and
 import numpy as np
 
 from . import random_park
-from .args import Args
+from .args import Args, number
 from .errors import DemError
 from .lattice import spacing
 
@@ -57,7 +57,7 @@ def velocity_command(sim, args):
                 value = sim.variable.compute_atom(name)[sel] \
                     if sim.variable.is_atom_style(name) else sim.variable.compute_equal(name)
             else:
-                value = _num(word, "velocity")
+                value = number(word, "velocity", "velocity")
                 if opts["units"] == "lattice":     # constants only, as LAMMPS
                     value *= spacing(sim)[d]
             if opts["sum"] == "yes":
@@ -74,16 +74,9 @@ def velocity_command(sim, args):
     elif style == "scale":
         if len(args) < 3:
             raise DemError("Illegal velocity scale command")
-        scale(sim, sel, _num(args[2], "temperature"))
+        scale(sim, sel, number(args[2], "temperature", "velocity"))
     else:
         raise DemError(f"Illegal velocity style {style}")
-
-
-def _num(word, what):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Expected a number for velocity {what}, got '{word}'")
 
 
 def _options(words, defaults):

@@ -6,6 +6,7 @@ scripts use it for their point particles, and nve/line for the rods).
 """
 
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import integrate
 from ..modify import Fix
 from ..registry import register
@@ -35,3 +36,6 @@ class FixNVE(Fix):
         atom = self.sim.atom
         integrate.nve_final(atom.v, atom.f, atom.rmass, atom.mask, self.groupbit,
                             atom.nlocal, self.dtf)
+
+
+register_warmup("fix 2 all nve\n", pair="lj")

@@ -31,9 +31,11 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from ..args import integer, number
 from ..atom_vec_line import FIELDS_RESTART, layout
 from ..create_lines import _insert_many
 from ..errors import DemError
+from ..jit import register_warmup
 from ..kernels import pour as kernel
 from ..modify import Fix
 from ..registry import register
@@ -49,9 +51,9 @@ class FixPour(Fix):
         super().__init__(sim, fid, group, args)
         if len(args) < 3:
             raise DemError("Illegal fix pour command: expected N type seed keyword ...")
-        self.ninsert = _num(args[0], "N", int)
-        self.ntype = _num(args[1], "type", int)
-        self.seed = _num(args[2], "seed", int)
+        self.ninsert = integer(args[0], "N", "fix pour")
+        self.ntype = integer(args[1], "type", "fix pour")
+        self.seed = integer(args[2], "seed", "fix pour")
         if self.ninsert <= 0:
             raise DemError("Illegal fix pour command: N must be > 0")
         if self.seed <= 0:
@@ -67,8 +69,7 @@ class FixPour(Fix):
         if self.lens is None:
             raise DemError("Fix pour needs the rod lengths: length one L | "
                            "range Llo Lhi | poly N L1 P1 ...")
-        gravity = [f for f in sim.modify.fixes.values()
-                   if getattr(f, "style", None) == "gravity"]
+        gravity = sim.modify.fixes_by_style("gravity")
         if not gravity:
             raise DemError("No fix gravity defined for fix pour")
         self.grav = self._gravity(gravity[0])
@@ -118,8 +119,8 @@ class FixPour(Fix):
                                "length one|range|poly")
             elif key == "vol":
                 _need(rest, 2, key)
-                self.volfrac = _num(rest[0], "vol fraction")
-                self.maxattempt = _num(rest[1], "vol maxattempt", int)
+                self.volfrac = number(rest[0], "vol fraction", "fix pour")
+                self.maxattempt = integer(rest[1], "vol maxattempt", "fix pour")
                 if not 0.0 < self.volfrac <= 1.0:
                     raise DemError("Illegal fix pour vol: fraction must be in (0, 1]")
                 if self.maxattempt <= 0:
@@ -127,15 +128,15 @@ class FixPour(Fix):
                 i += 3
             elif key == "rate":
                 _need(rest, 1, key)
-                self.rate = _num(rest[0], "rate")
+                self.rate = number(rest[0], "rate", "fix pour")
                 i += 2
             elif key == "vel":
                 _need(rest, 3, key)
-                self.vxlo, self.vxhi, self.vy = (_num(w, "vel") for w in rest[:3])
+                self.vxlo, self.vxhi, self.vy = (number(w, "vel", "fix pour") for w in rest[:3])
                 i += 4
             elif key == "dens":
                 _need(rest, 2, key)
-                self.dlo, self.dhi = _num(rest[0], "dens"), _num(rest[1], "dens")
+                self.dlo, self.dhi = (number(w, "dens", "fix pour") for w in rest[:2])
                 if not 0.0 < self.dlo <= self.dhi:
                     raise DemError("Illegal fix pour dens: need 0 < lo <= hi")
                 i += 3
@@ -155,8 +156,8 @@ class FixPour(Fix):
                     i += 2
                 elif rest[0] == "fixed":
                     _need(rest, 2, key)
-                    self.theta = math.remainder(math.radians(_num(rest[1], "theta")),
-                                                2.0 * math.pi)
+                    theta = number(rest[1], "theta", "fix pour")
+                    self.theta = math.remainder(math.radians(theta), 2.0 * math.pi)
                     i += 3
                 else:
                     raise DemError("Illegal fix pour theta: random or fixed ANGLE")
@@ -168,22 +169,22 @@ class FixPour(Fix):
         _need(rest, 2, "length")
         style = rest[0]
         if style == "one":
-            value = _num(rest[1], "length")
+            value = number(rest[1], "length", "fix pour")
             self.lens = ("one", value)
             used, vals = 2, [value]
         elif style == "range":
             _need(rest, 3, "length")
-            lo, hi = _num(rest[1], "length"), _num(rest[2], "length")
+            lo, hi = number(rest[1], "length", "fix pour"), number(rest[2], "length", "fix pour")
             if lo > hi:
                 raise DemError("Illegal fix pour length range: Llo > Lhi")
             self.lens = ("range", lo, hi)
             used, vals = 3, [lo, hi]
         elif style == "poly":
-            npoly = _num(rest[1], "length poly N", int)
+            npoly = integer(rest[1], "length poly N", "fix pour")
             if npoly <= 0:
                 raise DemError("Illegal fix pour length poly: N must be > 0")
             _need(rest, 2 + 2 * npoly, "length")
-            pairs = [_num(w, "length poly") for w in rest[2:2 + 2 * npoly]]
+            pairs = [number(w, "length poly", "fix pour") for w in rest[2:2 + 2 * npoly]]
             vals, frac = np.array(pairs[0::2]), np.array(pairs[1::2])
             if np.any(frac < 0.0):
                 raise DemError("Illegal fix pour length poly: fractions must be >= 0")
@@ -208,6 +209,9 @@ class FixPour(Fix):
         return float(fix.magnitude)
 
     # ---- sizes ---------------------------------------------------------------
+    def extract(self, name):
+        return self.max_insert_length() if name == "max_length" else None
+
     def max_insert_length(self):
         """Longest rod this fix will insert (pair line/gran sizes its cutoff)."""
         if self.lens[0] == "one":
@@ -232,15 +236,14 @@ class FixPour(Fix):
         sim = self.sim
         if sim.domain.triclinic:
             raise DemError("Cannot use fix pour with triclinic box")
-        gravity = [f for f in sim.modify.fixes.values()
-                   if getattr(f, "style", None) == "gravity"]
+        gravity = sim.modify.fixes_by_style("gravity")
         if not gravity:
             raise DemError("No fix gravity defined for fix pour")
         if self._gravity(gravity[0]) != self.grav:
             raise DemError("Gravity changed since fix pour was created")
         if sim.update.dt != self.dt:
             raise DemError("Cannot change timestep with fix pour")
-        thick = sim.atom.type_thickness
+        thick = sim.force.pair.extract("thickness") if sim.force.pair else None
         if thick is None or not thick[self.ntype] > 0:
             raise DemError(f"Fix pour needs the thickness of type {self.ntype}: define "
                            "a line/gran pair style and its pair_coeff first")
@@ -350,7 +353,7 @@ class FixPour(Fix):
         line = atom.line[:n]
         length = np.where(line >= 0, atom.avec.length[np.maximum(line, 0)], 0.0)
         theta = np.where(line >= 0, atom.avec.theta[np.maximum(line, 0)], 0.0)
-        rad = 0.5 * np.asarray(atom.type_thickness, float)[atom.type[:n]]
+        rad = 0.5 * self.sim.force.pair.extract("thickness")[atom.type[:n]]
         delta = 0.5 * length + rad + 0.5 * self.max_insert_length() + self.rad
         lo = np.array([self.lo[0], lo_y])
         hi = np.array([self.hi[0], hi_y])
@@ -418,8 +421,21 @@ def _need(rest, n, key):
         raise DemError(f"Illegal fix pour {key}: missing value")
 
 
-def _num(word, what, kind=float):
-    try:
-        return kind(word)
-    except ValueError:
-        raise DemError(f"Illegal fix pour {what}: '{word}'")
+# rods created at random (create_lines), more poured in
+register_warmup(script="""units lj
+dimension 2
+atom_style line
+boundary p f p
+region box block 0 20 0 20 -0.5 0.5
+create_box 1 box
+region feed block 0 20 10 20 -0.5 0.5
+region low block 0 20 0 8 -0.5 0.5
+create_lines 2 type 1 length 1.0 thickness 1.0 density 1.0 region low seed 3
+pair_style line/gran/hooke 1000 NULL 1.0 NULL 0.5 1
+pair_coeff * * 1.0 1.0
+timestep 0.001
+fix 1 all nve/line
+fix 2 all gravity 1.0 vector 0 -1 0
+fix 3 all pour 4 1 7 region feed length one 1.0
+run 2
+""")

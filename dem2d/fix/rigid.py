@@ -27,6 +27,7 @@ from mpi4py import MPI
 
 from ..args import Args
 from ..errors import DemError
+from ..jit import HEAD, PAIRS, RUN, register_warmup
 from ..kernels import rigid as kr
 from ..modify import Fix
 from ..registry import register
@@ -515,3 +516,7 @@ def _bounds(word, n, style):
         raise DemError(f"Illegal fix {style} body range {word} (bodies 1-{n})")
     return lo, hi
 
+
+# the warm-up rods as rigid bodies (one per molecule), with a thermostat
+register_warmup(script=HEAD + PAIRS["lj"] + RUN.replace(
+    "fix 1 all nve/line", "fix 1 all rigid molecule langevin 1.0 1.0 1.0 5"))

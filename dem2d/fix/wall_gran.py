@@ -45,8 +45,10 @@ import math
 import numpy as np
 from mpi4py import MPI
 
+from ..args import number
 from ..errors import DemError
 from ..granular import GranModel, report_contact_time
+from ..jit import register_warmup
 from ..kernels import wall_gran as kernel
 from ..modify import Fix
 from ..registry import register
@@ -89,10 +91,7 @@ class FixWallGran(Fix):
                 self.mode[w] = VARIABLE
                 self.varname[w] = word[2:]
                 continue
-            try:
-                self.walls[w] = float(word)
-            except ValueError:
-                raise DemError(f"Illegal fix wall/gran {wall} position {word}")
+            self.walls[w] = number(word, f"{wall} position", "fix wall/gran")
         if self.has.all() and FIXED == self.mode[0] == self.mode[1] \
                 and self.walls[0] >= self.walls[1]:
             raise DemError("Illegal fix wall/gran command: lo must be below hi")
@@ -104,12 +103,9 @@ class FixWallGran(Fix):
         self.history = self.model.history and self.model.xmu > 0.0
         self.hist = np.zeros((0, NHIST))
         self.no_hist = np.zeros((0, NHIST))
-        old = sim.modify.fixes.get(fid)
-        if old is not None and old in sim.atom.extra:
-            sim.atom.extra.remove(old)
+        self.per_atom = self.history
         if self.history:
             self.grow_arrays(sim.atom.nmax)
-            sim.atom.extra.append(self)
         self.ewall = 0.0
         self.fw = np.zeros(4)              # this rank's wall forces on rods
         self.fsum = np.zeros(4)            # summed over ranks (pistons: every step)
@@ -134,15 +130,15 @@ class FixWallGran(Fix):
                 if axes.get(vals[0]) != 1 - self.dim:
                     raise DemError(f"Invalid shear direction {vals[0]} for fix wall/gran "
                                    f"{wall} (must be along the wall)")
-                self.wvel[:, 1 - self.dim] = _number(vals[1], "vshear")
+                self.wvel[:, 1 - self.dim] = number(vals[1], "vshear", "fix wall/gran")
                 continue
             if key == "piston":
                 if vals[0] not in ("lo", "hi"):
                     raise DemError("Illegal fix wall/gran piston command: expected "
                                    f"lo or hi, got {vals[0]}")
                 w = 0 if vals[0] == "lo" else 1
-                self.pmass = _number(vals[1], "piston mass")
-                self.pressure = _number(vals[2], "piston pressure")
+                self.pmass = number(vals[1], "piston mass", "fix wall/gran")
+                self.pressure = number(vals[2], "piston pressure", "fix wall/gran")
                 if not self.pmass > 0.0:
                     raise DemError("Illegal fix wall/gran piston command: mass must "
                                    "be > 0")
@@ -162,8 +158,8 @@ class FixWallGran(Fix):
                 if axes.get(vals[0]) != self.dim:
                     raise DemError(f"Invalid wiggle direction {vals[0]} for fix "
                                    f"wall/gran {wall} (must be {normal})")
-                self.amplitude = _number(vals[1], "wiggle amplitude")
-                period = _number(vals[2], "wiggle period")
+                self.amplitude = number(vals[1], "wiggle amplitude", "fix wall/gran")
+                period = number(vals[2], "wiggle period", "fix wall/gran")
                 if not period > 0.0:
                     raise DemError("Illegal fix wall/gran wiggle command: period must "
                                    "be > 0")
@@ -173,7 +169,7 @@ class FixWallGran(Fix):
                 if vals[0] != "vel":
                     raise DemError(f"Illegal fix wall/gran move command: expected vel, "
                                    f"got {vals[0]}")
-                self.speed = _number(vals[1], "move velocity")
+                self.speed = number(vals[1], "move velocity", "fix wall/gran")
                 motion = MOVE
             self.mode = [motion if h else FIXED for h in self.has]
 
@@ -181,10 +177,13 @@ class FixWallGran(Fix):
         update = self.sim.update
         return update.atime + (update.ntimestep - update.atimestep) * update.dt
 
+    def lost_atoms_hint(self):
+        return " (rods left the box, e.g. through a wall: reduce the timestep)"
+
     def init(self):
         sim = self.sim
         atom = sim.atom
-        thick = atom.type_thickness
+        thick = sim.force.pair.extract("thickness") if sim.force.pair else None
         if thick is None or not np.all(thick[1:] > 0):
             raise DemError("Fix wall/gran needs the rod thickness of every type: "
                            "define a line/gran pair style and its pair_coeff first")
@@ -353,9 +352,4 @@ class FixWallGran(Fix):
         self.hist[local[keep]] = np.asarray(data["hist"], float).reshape(-1, NHIST)[keep]
 
 
-def _number(word, name):
-    try:
-        return float(word)
-    except ValueError:
-        raise DemError(f"Illegal fix wall/gran command: {name} must be a number, "
-                       f"got '{word}'")
+register_warmup("fix 2 all wall/gran hooke/history 1000 NULL 1.0 NULL 0.5 1 yplane 0.6 NULL\n")

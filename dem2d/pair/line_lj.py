@@ -8,8 +8,10 @@ centre-to-centre cutoff [distance] (default: the global one).
 
 import numpy as np
 
+from ..args import number
 from ..errors import DemError
 from ..force import Pair
+from ..jit import register_warmup
 from ..kernels import line_lj as kernel
 from ..registry import register
 
@@ -27,7 +29,7 @@ class PairLineLJ(Pair):
         super().__init__(sim)
         if len(args) != 1:
             raise DemError("Illegal pair_style line/lj command: expected one cutoff")
-        self.cut_global = self.number(args[0], "pair_style line/lj cutoff")
+        self.cut_global = number(args[0], "cutoff", "pair_style line/lj")
         if self.cut_global <= 0:
             raise DemError("Illegal pair_style line/lj cutoff: must be > 0")
         self.out = np.zeros(4)
@@ -44,7 +46,7 @@ class PairLineLJ(Pair):
         if len(args) not in (7, 8):
             raise DemError("Incorrect args for pair coefficients: line/lj needs "
                            "I J sizeI sizeJ epsilon sigma cutsub [cutoff]")
-        vals = [self.number(w, "pair_coeff") for w in args[2:]]
+        vals = [number(w, "coefficient", "pair_coeff") for w in args[2:]]
         size_i, size_j, eps, sig, cutsub = vals[:5]
         cut = vals[5] if len(vals) == 6 else self.cut_global
         # size 0.0 is how LAMMPS scripts mark a point-particle type, and
@@ -143,6 +145,16 @@ class PairLineLJ(Pair):
            sim.force.newton_pair, self.cutsq, self.cutsubsq, self.epsilon, self.sigma,
            eflag, self.out, *self._subparticles(nall), segd2, self.skip_threshold(drift))
 
+    def pair_forces(self, c):
+        """Each listed pair's force alone, on compute stress/atom's extended copy."""
+        avec = self.sim.atom.avec
+        kernel.compute(c.x, c.f, c.torque, c.line, avec.length, avec.theta, c.type,
+                       c.npair, c.nall, c.neigh, c.first, c.ones, False, self.cutsq,
+                       self.cutsubsq, self.epsilon, self.sigma, False, np.zeros(4),
+                       *kernel.subparticles(c.line, avec.length, c.type, self.subsize,
+                                            c.nall),
+                       np.zeros(c.npair), self.skip_threshold(np.inf))
+
     def explain_nonfinite(self):
         """Called on every rank when a force came out NaN or infinite: the
         line/lj cause is two sub-particles at zero distance."""
@@ -156,3 +168,6 @@ class PairLineLJ(Pair):
         if sim.world.allreduce(int(n), op=MPI.SUM):
             raise DemError("Two line/lj sub-particles are at zero distance at step "
                            f"{sim.update.ntimestep}")
+
+
+register_warmup(pair="lj")
