@@ -87,6 +87,7 @@ class FixRigid(Fix):
         self.setupflag = False
         self.restored = False           # body state from a restart file
         self.state_read = False
+        self.warned_partial = False
         self.nbody = 0
         self.hooks = self.hooks + (("post_force",) if self.langevin else ())
 
@@ -475,8 +476,9 @@ class FixRigid(Fix):
         n = len(self.body)
         inside = ((atom.mask[:n] & groupbit) != 0).astype(float)
         count = self._sum_bodies(inside[:, None], self.body)[:, 0].astype(np.int64)
-        if np.any((count > 0) & (count != self.nrigid)):
+        if np.any((count > 0) & (count != self.nrigid)) and not self.warned_partial:
             self.sim.warning("Computing temperature of portions of rigid bodies")
+            self.warned_partial = True
         whole = count == self.nrigid
         return int(np.sum(3 * count[whole] - 3))
 
