@@ -7,9 +7,11 @@ T = 10, the coefficients of ``headtohead_granular.py``:
 gravity (g = 10) onto a frictional floor (``fix wall/gran``, same law), x
 periodic.  Over the simulated time T_END = 5 contact times t_c the rods
 collide with each other and the first ones land.  Every run covers exactly
-the same simulated time (a whole number of steps of each dt).  dem2d only: LAMMPS has no
+the same simulated time (a whole number of steps of each dt).  LAMMPS has no
 frictional rod style to run the same script (its body rods are compared in
-``headtohead_granular.py``).  For dt = t_c/10 ... t_c/160 against a reference
+``headtohead_granular.py``); beside dem2d, LAMMPS gran/hooke/history discs
+(same law, gravity, floor and number) at the same dt/t_c show the order of
+LAMMPS's scheme (half-step velocities in damping and friction too).  For dt = t_c/10 ... t_c/160 against a reference
 at t_c/2560:
 
 * position error: max over rods of |r_i(T_END) - r_i,ref(T_END)| (minimum image in x);
@@ -29,6 +31,7 @@ half-step velocities, so the order can be below velocity Verlet's 2.
     python benchmarks/work_precision_granular.py [--quick] [--rods N] [--time T_IN_TC]
 """
 
+import math
 import os
 import sys
 
@@ -82,6 +85,59 @@ def run_one(data, dt, steps, workdir):
     b = fr["box"]["bounds"]
     return dict(steps=steps, time=run.loop_time, xy=fr["data"][:, 1:3],
                 box=(b[0, 1] - b[0, 0], 1e300), energy=total[1], e0=total[0])
+
+
+def lammps_script(n, side, height, dt, steps, dump):
+    """The same law, gravity and floor for LAMMPS gran/hooke/history discs
+    (diameter 1, mass 5 like a rod), created at random in the same region."""
+    law = f"{hg.KN:g} NULL {hg.GAMMA_N:g} NULL {hg.XMU:g} 1"
+    return "\n".join([
+        "units lj", "dimension 2", "atom_style sphere", "boundary p f p",
+        f"region box block 0 {side:.10g} 0 {height:.10g} -0.5 0.5", "create_box 1 box",
+        f"region feed block 0 {side:.10g} 3 {height - 3:.10g} -0.5 0.5",
+        f"create_atoms 1 random {n} 31 feed overlap 1.05 maxtry 1000",
+        "set type 1 diameter 1.0", "set type 1 mass 5.0",
+        f"velocity all create {hg.T0:g} 32 loop geom",
+        f"pair_style gran/hooke/history {law}", "pair_coeff * *",
+        "neighbor 0.5 bin", "neigh_modify delay 0 every 1 check yes",
+        "comm_modify vel yes", "fix 1 all nve/sphere", "fix 2 all enforce2d",
+        f"fix g all gravity {GRAVITY:g} vector 0 -1 0",
+        f"fix w all wall/gran hooke/history {law} yplane 0 NULL",
+        f"timestep {dt:.17g}", f"thermo {steps}",
+        f"dump d all custom {steps} {dump} id x y",
+        "dump_modify d sort id format float %.17g", f"run {steps}", ""])
+
+
+def lammps_run(n, side, height, dt, steps, workdir):
+    dump = os.path.join(workdir, "dump.end")
+    run = common.run_prog("lammps", lammps_script(n, side, height, dt, steps, dump),
+                          workdir)
+    fr = common.read_dump(dump)[steps]
+    b = fr["box"]["bounds"]
+    return dict(steps=steps, time=run.loop_time, xy=fr["data"][:, 1:3],
+                box=(b[0, 1] - b[0, 0], 1e300))
+
+
+def lammps_orders(rep, n, side, height, ntc, work):
+    """Position error and order of LAMMPS discs at the same dt/t_c, t_c =
+    pi/sqrt(Kn/m_eff - (gamma_n/2)^2) with m_eff = m/2 (LAMMPS's binary
+    contact); the reference at t_c/2560 of its own."""
+    tc = math.pi / math.sqrt(hg.KN / 2.5 - 0.25 * hg.GAMMA_N ** 2)
+    ref = lammps_run(n, side, height, tc / REF_FRACTION, ntc * REF_FRACTION,
+                     work.sub("lmp_ref"))
+    errs = []
+    for k in FRACTIONS:
+        r = lammps_run(n, side, height, tc / k, ntc * k, work.sub(f"lmp_dt{k}"))
+        errs.append(pos_error(r, ref))
+        print(f"[LAMMPS dt = t_c/{k}: pos err {errs[-1]:.3g}]", flush=True)
+    dts = [tc / k for k in FRACTIONS]
+    rep.table(["dt"] + [f"t_c/{k}" for k in FRACTIONS] +
+              ["order (all dt)", "order (3 smallest)"],
+              [["LAMMPS discs, max pos err"] + [fmt(e, 2) for e in errs] +
+               [f"{slope(dts, errs):.2f}", f"{slope(dts[2:], errs[2:]):.2f}"]],
+              f"LAMMPS gran/hooke/history discs ({n}, diameter 1, mass 5, the same law, "
+              f"gravity and floor; t_c = {tc:.5g} of LAMMPS's binary contact; "
+              f"{ntc} t_c) against their own t_c/{REF_FRACTION} reference:")
 
 
 def main():
@@ -139,6 +195,8 @@ def main():
                     f"{slope(dts, ee):.2f}", f"{slope(dts[2:], ee[2:]):.2f}",
                     fmt(ref["time"])]],
                   "Measured convergence order (slope of log error against log dt):")
+        if common.lmp_path():
+            lammps_orders(rep, n, side, side + 6.0, ntc, work)
         plot_error_vs_time(rep, [("dem2d", "o-", [res[d] for d in dts],
                                   [f"t_c/{k}" for k in FRACTIONS])],
                            f"frictional rods falling onto a floor, {n} rods, t = {ntc} t_c",
