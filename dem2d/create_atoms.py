@@ -4,12 +4,14 @@ LAMMPS's create_atoms for atom style line: every created particle is a point
 (lineflag 0) of diameter 1 and density 1 (mass pi/6), molecule 0, at rest;
 ``set ... length`` turns points into rods.  Keywords: ``basis M type``,
 ``units box|lattice`` (default lattice: ``single`` coordinates and
-``overlap`` are multiplied by the lattice spacings), ``remap yes|no`` (a
+``overlap`` are multiplied by the lattice spacings), ``var v set x|y name``
+(a point is made only where the equal-style v is non-zero with the internal
+variables set to its coordinates), ``remap yes|no`` (a
 ``single`` point outside a periodic box is wrapped in), ``overlap D`` and
 ``maxtry N`` (``random``: a candidate closer than D to any particle, periodic
 images included, is redrawn, at most N times, default 1000).  ``mol``,
-``var``/``set``, ``rotate``, ``subset``, ``ratio``, ``radscale``,
-``meshmode`` are refused by name.  In a tilted (triclinic) box points are
+``rotate``, ``subset``, ``ratio``, ``radscale``, ``meshmode`` are refused by
+name.  In a tilted (triclinic) box points are
 tested in lamda coordinates, as LAMMPS; ``overlap`` is refused there.
 
 The atoms are found as LAMMPS finds them on one rank (lattice points in k, j,
@@ -29,7 +31,7 @@ from .random_park import RanPark
 from .registry import register
 
 EPSILON = 1.0e-6
-REFUSED = ("mol", "var", "set", "rotate", "subset", "ratio", "radscale", "meshmode")
+REFUSED = ("mol", "rotate", "subset", "ratio", "radscale", "meshmode")
 
 
 @register("command", "create_atoms")
@@ -56,6 +58,7 @@ def create_atoms(sim, args):
     nbasis = 0 if lat is None or lat.style == "none" else len(lat.basis)
     basistype = [itype] * nbasis
     scaled, remap, overlap, maxtry = True, False, None, 1000
+    vname, setvars = None, {}
     while a.more():
         key = a.word("keyword")
         if key == "basis":
@@ -71,6 +74,11 @@ def create_atoms(sim, args):
             overlap = a.number("overlap", lo=0.0, lo_open=True)
         elif key == "maxtry":
             maxtry = a.integer("maxtry", lo=1)
+        elif key == "var":
+            vname = a.word("variable name")
+        elif key == "set":
+            dim = a.choice("set dimension", ("x", "y", "z"))
+            setvars[dim] = a.word("variable name")
         elif key in REFUSED:
             raise a.error(f"keyword '{key}' is not supported by dem2d")
         else:
@@ -81,6 +89,9 @@ def create_atoms(sim, args):
         raise DemError("Create_atoms overlap can only be used with random style")
     if style == "random" and (nrandom < 0 or seed <= 0):
         raise a.error("N must be >= 0 and seed > 0")
+    if vname is not None and style == "single":
+        raise DemError("Cannot use 'var' keyword with 'single' style for create_atoms")
+    test = _variable_test(sim, vname, setvars)
     xl = spacing(sim) if scaled else (1.0, 1.0, 1.0)
     if overlap is not None:
         overlap *= xl[0]
@@ -90,14 +101,39 @@ def create_atoms(sim, args):
         if nbasis == 0:
             raise DemError("Cannot create atoms with undefined lattice")
         x, types = _lattice_points(sim, lat, region, basistype)
+        if test is not None:
+            keep = np.array([test(px, py) for px, py in x.tolist()], bool).reshape(-1)
+            x, types = x[keep], types[keep]
     elif style == "single":
         x, types = _single(sim, xone * xl, remap, itype)
     else:
-        x = _random(sim, nrandom, seed, region, overlap, maxtry)
+        x = _random(sim, nrandom, seed, region, overlap, maxtry, test)
         types = np.full(len(x), itype)
     first = max_tag(sim) + 1
     add_points(sim, x, types, first + np.arange(len(x), dtype=np.int64))
     sim.message(f"Created {atom.natoms - before} atoms")
+
+
+def _variable_test(sim, vname, setvars):
+    """LAMMPS's ``var``/``set`` test: the internal variables get the candidate's
+    x, y, z (z = 0) and the equal-style variable must be non-zero."""
+    if vname is None and not setvars:
+        return None
+    if vname is None or not setvars:
+        raise DemError("Incomplete use of variables in create_atoms command")
+    var = sim.variable
+    for name, style in [(vname, "equal")] + [(n, "internal") for n in setvars.values()]:
+        if not var.exists(name):
+            raise DemError("Variable name for create_atoms does not exist")
+        if var.style_of(name) != style:
+            raise DemError("Variable for create_atoms is invalid style")
+
+    def test(x, y):
+        for dim, value in (("x", x), ("y", y), ("z", 0.0)):
+            if dim in setvars:
+                var.set_internal(setvars[dim], value)
+        return var.compute_equal(vname) != 0.0
+    return test
 
 
 def _region(sim, rid):
@@ -178,7 +214,7 @@ def _single(sim, xone, remap, itype):
     return x, np.array([itype])
 
 
-def _random(sim, n, seed, region, overlap, maxtry):
+def _random(sim, n, seed, region, overlap, maxtry, test):
     """LAMMPS's candidate stream: 30 warm-up draws, then x, y, z per candidate
     in the box (narrowed to a side-in block region); a candidate outside the
     region or closer than ``overlap`` to any particle is redrawn."""
@@ -208,6 +244,8 @@ def _random(sim, n, seed, region, overlap, maxtry):
             y = lo[1] + uniform() * span[1]
             uniform()                          # z: drawn, then set to the middle
             if inside is not None and not inside(x, y):
+                continue
+            if test is not None and not test(x, y):
                 continue
             if near is not None and near.close(x, y):
                 continue

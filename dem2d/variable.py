@@ -478,6 +478,10 @@ class Variable:
         var = self._vars.get(name)
         return var is not None and var.style == "atom"
 
+    def style_of(self, name):
+        """Style word of an existing variable (``equal``, ``internal``, ...)."""
+        return self._lookup(name).style
+
     def names(self):
         return list(self._vars)
 

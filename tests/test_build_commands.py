@@ -28,6 +28,18 @@ create_atoms 2 random 25 4321 NULL
 region r block 1 3 1 3 INF INF
 create_atoms 1 random 6 777 r units box
 """,
+    # var/set: lattice points and random candidates kept where a formula holds
+    "var": """boundary p p p
+lattice sq 1.0
+region box block 0 8 0 8 -0.5 0.5
+create_box 2 box
+variable xx internal 0.0
+variable yy internal 0.0
+variable disc equal "(v_xx-4)^2 + (v_yy-4)^2 < 9"
+variable ring equal "(v_xx-4)^2 + (v_yy-4)^2 > 12"
+create_atoms 1 box var disc set x xx set y yy
+create_atoms 2 random 15 321 NULL var ring set x xx set y yy
+""",
     # overlap (in lattice spacings unless units box) and maxtry; remap of a single point
     "overlap": """boundary p f p
 lattice sq 0.25
@@ -292,6 +304,7 @@ def test_built_scene_runs_as_lammps(tmp_path):
 
 ERRORS = [
     ("create_atoms 1 single 1 1 0 mol m 5", "keyword 'mol' is not supported"),
+    ("create_atoms 1 box var v", "Incomplete use of variables in create_atoms command"),
     ("set atom 1 theta 10", "Cannot set theta for atom which is not a line"),
     ("set atom 1 quat 0 0 1 10", "keyword 'quat' is not supported"),
     ("create_atoms 1 random 5 0 NULL", "seed > 0"),
