@@ -150,7 +150,7 @@ class Input:
     # ---- public API ---------------------------------------------------------
     def file(self, path):
         """Run a whole script (``STDIN``: standard input, read by rank 0)."""
-        self._run(_ScriptFile(path, self.sim.world))
+        self._run(_ScriptFile(path, self.sim.world if path == STDIN else None))
 
     def one(self, text):
         """Run one command line; errors point at the script command running it, if any."""
