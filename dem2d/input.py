@@ -155,7 +155,7 @@ class Input:
     def file(self, path, data=None):
         """Run a whole script (``STDIN``: standard input read by rank 0, or
         ``data``, its bytes already read)."""
-        self._run(_ScriptFile(path, self.sim.world, data=data))
+        self._run(_ScriptFile(path, self.sim.world if path == STDIN else None, data=data))
 
     def string(self, text, name="<string>"):
         """Run several commands given as one text, read as a script file is
