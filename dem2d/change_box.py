@@ -132,8 +132,10 @@ def change_box(sim, args):
         elif kind == "ortho":
             if dom.xy != 0.0:
                 raise DemError("Cannot change box to orthogonal when tilt is non-zero")
+            _no_dumps(sim)
             dom.triclinic = False
         elif kind == "triclinic":
+            _no_dumps(sim)
             dom.triclinic = True
         elif kind == "set":
             saved = (dom.boxlo.copy(), dom.boxhi.copy(), dom.xy)
@@ -204,3 +206,9 @@ def _finish(sim, natoms):
     sim.neighbor.force_next = True
     if sim.restart_pending is not None:
         sim.restart_pending.geometry_changed()
+
+
+def _no_dumps(sim):
+    """Dumps keep the box's shape, so LAMMPS refuses to switch it under them."""
+    if sim.output.dumps:
+        raise DemError("Cannot change box ortho/triclinic with dumps defined")

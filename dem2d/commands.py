@@ -98,6 +98,11 @@ def _uncompute(sim, args):
 
 
 def _info(sim, args):
+    if args == ["styles"]:
+        return _info_styles(sim)
+    if args:
+        raise DemError(f"info {' '.join(args)} is not supported by dem2d "
+                       "(use 'info' or 'info styles')")
     atom = sim.atom
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
     sim.message(f"Units = {sim.units}, dimension = {sim.dimension}, "
@@ -113,6 +118,27 @@ def _info(sim, args):
                                         sim.modify.fixes.values()))
     sim.message("Computes = " + ", ".join(f"{c.id} {c.style}" for c in
                                            sim.modify.computes.values()))
+    sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
+
+
+def _info_styles(sim):
+    """Every registered style and command, by kind, as LAMMPS's ``info styles``."""
+    from .registry import known
+    sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
+    titles = (("Atom styles", ["line"]), ("Pair styles", known("pair")),
+              ("Fix styles", known("fix")), ("Compute styles", known("compute")),
+              ("Dump styles", known("dump")), ("Command styles", known("command")))
+    for title, names in titles:     # LAMMPS's layout: cells of 16, 32... in 80
+        sim.message(f"\n{title}:\n")
+        row = ""
+        for name in names:
+            cell = name.ljust(16 * (len(name) // 16 + 1))
+            if row and len(row) + len(cell) > 80:
+                sim.message(row)
+                row = ""
+            row += cell
+        if row:
+            sim.message(row)
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
 
 

@@ -37,6 +37,21 @@ thermo 1
 run 1
 """
 
+# point Lennard-Jones between centres on the same three rods
+WARMUP_LJCUT = """
+units lj
+dimension 2
+atom_style line
+boundary p p p
+read_data {data}
+pair_style lj/cut 2.5
+pair_coeff * * 1.0 1.0
+fix 1 all nve/line
+thermo_style custom step pe press
+thermo 1
+run 1
+"""
+
 # granular styles (history, walls, thermostats) on the same three rods
 WARMUP_GRAN = """
 units lj
@@ -137,7 +152,7 @@ def compile_kernels(sim):
             data = os.path.join(tmp, "data.warmup")
             with open(data, "w") as fh:
                 fh.write(WARMUP_DATA)
-            for script in (WARMUP, WARMUP_GRAN, WARMUP_POUR):
+            for script in (WARMUP, WARMUP_LJCUT, WARMUP_GRAN, WARMUP_POUR):
                 inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
                 for line in script.format(data=data, tmp=tmp).strip().splitlines():
                     inner.input.one(line)

@@ -16,3 +16,5 @@ from .dump import atom as dump_atom, write_dump  # noqa: F401
 from .fix import ave_time, halt, print as fix_print  # noqa: F401
 from .compute import msd  # noqa: F401
 from . import compute_modify  # noqa: F401
+from . import pair_modify  # noqa: F401
+from .pair import lj_cut  # noqa: F401

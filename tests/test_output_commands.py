@@ -357,3 +357,152 @@ def test_compute_modify_dynamic_dof(scene):
                                   "compute m all msd com maybe", "compute m all msd bogus yes"])
 def test_compute_modify_and_msd_errors(scene, line):
     both_refuse(scene, HEAD + "compute t all temp\n" + line + "\n")
+
+
+UNIT_STYLES = {"lj": 1.0, "real": 300.0, "metal": 300.0, "si": 300.0, "cgs": 300.0,
+               "micro": 300.0, "nano": 300.0, "electron": 300.0}
+
+
+@pytest.mark.parametrize("style", sorted(UNIT_STYLES))
+def test_units(scene, style):
+    """Each unit system: its default timestep and skin, then temp, ke, pe, press,
+    etotal (boltz, mvv2e, nktv2p) and the trajectory (ftm2v) equal lmp's."""
+    from dem2d.units import UNITS
+    temp = UNIT_STYLES[style]
+    eps = UNITS[style]["boltz"] * temp          # well depth ~ kT: a gentle gas
+    # lmp stalls on this scene's trajectory in real and micro units (at their
+    # default steps and shorter ones): there only step 0 is compared
+    steps = "" if style in ("real", "micro") else "run 60\n"
+    body = HEAD.replace("units lj", f"units {style}").replace("timestep 0.002\n", "") \
+        .replace("1.0 1.0 1.0 1.0 2.5", f"1.0 1.0 {eps!r} 1.0 2.5") + \
+        f"""velocity all scale {temp}
+thermo 20
+thermo_style custom step dt temp ke pe etotal press
+thermo_modify format float %.15g
+dump 1 all custom 60 u.dump id xu yu vx vy
+dump_modify 1 sort id format float %.17g
+run 0
+{steps}"""
+    dirs = run_both(scene, f"units-{style}", body,
+                    nprocs=(1, 2) if style == "metal" else (1,))
+    for n in dirs:
+        if n != "lmp":
+            same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out", rtol=1e-9)
+            same_text(sorted_frames(dirs["lmp"] / "u.dump"),
+                      sorted_frames(dirs[n] / "u.dump"), rtol=1e-9)
+    assert (dirs["lmp"] / "u.dump").read_text().count("TIMESTEP") == (1 if steps == "" else 2)
+    # the defaults: the first run's Dt column, and pair cutoff + skin in lmp's log
+    from lammps_ref import read_thermo
+    log = (dirs["lmp"] / "log.out").read_text()
+    cut = float(re.search(r"master list distance cutoff = (\S+)", log).group(1))
+    step = read_thermo(str(dirs["lmp"] / "log.out"))[0]["Dt"][0]
+    from mpi4py import MPI
+
+    import dem2d.styles  # noqa: F401  (registers the commands)
+    from dem2d.simulation import Simulation
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    sim.input.one(f"units {style}")
+    assert abs(sim.neighbor.skin - (cut - 7.5)) <= 1e-12 * cut
+    assert sim.update.dt == step
+
+
+def test_units_unknown(scene):
+    both_refuse(scene, "units fortnight\n")
+
+
+LJCUT = HEAD.replace("""pair_style line/lj 7.5
+pair_coeff * * 1.0 1.0 1.0 1.0 2.5
+""", """{newton}pair_style lj/cut 4.0
+pair_coeff 1 1 1.0 3.0
+pair_coeff 2 2 0.7 2.6 3.5
+{modify}""") + """thermo 50
+thermo_style custom step temp ke pe etotal press pxy
+thermo_modify format float %.15g
+dump 1 all custom 200 lj.dump id x y vx vy fx fy
+dump_modify 1 sort id format float %.17g
+run 200
+"""
+
+
+@pytest.mark.parametrize("variant", ["geometric", "arithmetic_shift_newton_off"])
+def test_pair_lj_cut(scene, variant):
+    """Point LJ at the rod centres with mixed 1-2 coefficients, as lmp's lj/cut."""
+    if variant == "geometric":
+        body = LJCUT.format(newton="", modify="")
+    else:
+        body = LJCUT.format(newton="newton off on\n",
+                            modify="pair_modify mix arithmetic shift yes\n")
+    dirs = run_both(scene, f"ljcut-{variant}", body)
+    for n in (1, 2):
+        same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out", rtol=1e-9)
+        same_text(sorted_frames(dirs["lmp"] / "lj.dump"),
+                  sorted_frames(dirs[n] / "lj.dump"), rtol=1e-9)
+
+
+def test_pair_zero(scene):
+    """pair zero: no forces, but neighbor lists (free flight, pe = press virial = 0)."""
+    body = HEAD.replace("pair_style line/lj 7.5\npair_coeff * * 1.0 1.0 1.0 1.0 2.5",
+                        "pair_style zero 3.0\npair_coeff * *") + """thermo 50
+thermo_style custom step temp ke pe press
+thermo_modify format float %.15g
+dump 1 all custom 100 z.dump id xu yu vx vy fx fy
+dump_modify 1 sort id format float %.17g
+run 100
+"""
+    dirs = run_both(scene, "pairzero", body)
+    for n in (1, 2):
+        same_thermo(dirs["lmp"] / "log.out", dirs[n] / "log.out", rtol=1e-12)
+        same_text(sorted_frames(dirs["lmp"] / "z.dump"),
+                  sorted_frames(dirs[n] / "z.dump"), rtol=1e-12)
+
+
+@pytest.mark.parametrize("line", ["pair_style lj/cut", "pair_style lj/cut -1",
+                                  "pair_style lj/cut 2.5\npair_coeff 1 1 1.0",
+                                  "pair_style lj/cut 2.5\npair_modify shift maybe",
+                                  "pair_style zero"])
+def test_pair_errors(scene, line):
+    both_refuse(scene, HEAD.replace("pair_style line/lj 7.5\npair_coeff * * 1.0 1.0 1.0 1.0 2.5",
+                                    line) + "run 0\n")
+
+
+def test_change_box_triclinic_with_dumps(scene):
+    err = both_refuse(scene, HEAD + "dump 1 all atom 10 a.dump\nchange_box all triclinic\n")
+    assert "Cannot change box ortho/triclinic with dumps defined" in err
+
+
+def _listed(text):
+    """{section title: set of names} from an ``info styles`` printout."""
+    out, title = {}, None
+    for ln in text.splitlines():
+        m = re.match(r"^(\w+) styles:", ln)
+        if m:
+            title = m.group(1)
+            out[title] = set()
+        elif title and ln.strip() and not ln.startswith(("Info-", "Total", "Loop")):
+            out[title] |= set(ln.split())
+        elif not ln.strip() and title and out[title]:
+            title = None
+    return out
+
+
+def test_info_styles(scene):
+    """dem2d lists exactly what its registry has; every listed style is LAMMPS's
+    unless it is one of dem2d's documented extensions."""
+    import dem2d.styles  # noqa: F401  (registers everything)
+    from dem2d.registry import known
+    d = workdir(scene, "info")
+    theirs = _listed(run_lmp("info styles\n", str(d)).stdout)     # info prints on screen
+    run_dem2d(HEAD + "info styles\n", str(d), args=("-log", "log.dem"))
+    ours = _listed((d / "log.dem").read_text())
+    assert ours["Command"] == set(known("command"))
+    for kind, title in (("pair", "Pair"), ("fix", "Fix"), ("compute", "Compute"),
+                        ("dump", "Dump")):
+        assert ours[title] == set(known(kind)), title
+        extensions = ours[title] - theirs[title]
+        assert extensions <= EXTENSIONS, (title, extensions - EXTENSIONS)
+
+
+# dem2d's own styles (README): granular rods, the nematic order, contact
+# output and ParaView dumps
+EXTENSIONS = {"line/gran/hooke", "line/gran/hooke/history", "line/gran/hertz/history",
+              "nematic", "contact/local", "vtk", "vtkhdf", "vtk/local"}
