@@ -65,7 +65,7 @@ CASES = {
     "divide_by_zero": (HEAD + "variable a equal 1/0\nprint ${a}\n", None, "Divide by 0", "in.bad:6"),
     "bad_formula": (HEAD + "variable a equal (1+2\nprint ${a}\n", None, "Invalid syntax in variable formula", "in.bad:6"),
     "dimension_3": ("units lj\ndimension 3\n", None, "use 'dimension 2'", "in.bad:2"),
-    "unknown_units": ("units metal\n", None, "Unknown units style metal", "in.bad:1"),
+    "unknown_units": ("units fortnight\n", None, "Illegal units command: unknown style fortnight", "in.bad:1"),
     "boundary_bad": ("units lj\ndimension 2\nboundary p x p\n", None, "Illegal boundary style", "in.bad:3"),
     "unknown_thermo_keyword": (PAIR + "thermo_style custom step nope\n", GOOD_DATA, "Unknown thermo keyword: nope", "in.bad:8"),
     "unknown_group": (READ + "fix 1 nogroup nve/line\n", GOOD_DATA, "Could not find group ID nogroup", "in.bad:6"),
