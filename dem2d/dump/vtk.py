@@ -122,9 +122,6 @@ class DumpVTK(DumpRods):
         except OSError as exc:
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
-        except KeyboardInterrupt:       # Ctrl-C: no half-written frame left
-            remove_quietly(tmp)
-            raise
 
     def pvd_text(self):
         rows = "".join(f'    <DataSet timestep="{t!r}" group="" part="0" '
