@@ -232,14 +232,16 @@ def _rod_ends(sim):
 def test_rods_turn_with_free_body(tmp_path):
     """A lone square of 1-long rods spinning freely: its angle grows as w t, every
     rod's angle with it, the corners stay joined, and the kinetic energy stays
-    1/2 M v^2 + 1/2 Izz w^2 with Izz = 4 (m (1/2)^2 + m/12)."""
+    1/2 M v^2 + 1/2 Izz w^2 with Izz = 4 (m (1/2)^2 + m/12) (rods: ke + erotate)."""
     data = str(tmp_path / "data.one")
     polygon_gas(data, nbody=2, box=20.0, seed=5, speed=3.0)
     s = Scene(data, "pair_style line/lj 2.5\npair_coeff * * 0.25 0.25 0.0 0.25 2.5\n"
-              "group sq molecule 2\nfix 1 sq rigid single\ntimestep 0.001\n")
+              "group sq molecule 2\nfix 1 sq rigid single\ntimestep 0.001\n"
+              "compute ke sq ke\ncompute rot sq erotate/asphere\n")
     fix = s.sim.modify.get_fix("1")
     s.run(0)
     w = fix.omega[0]
+    ekin = 0.5 * fix.masstotal[0] * fix.vcm[0] @ fix.vcm[0] + 0.5 * fix.izz[0] * w * w
     assert fix.izz[0] == pytest.approx(4 * (0.25 + 1 / 12), rel=1e-14)
     e1, e2 = _rod_ends(s.sim)
     theta0 = np.arctan2(*(e2 - e1)[3:7].T[::-1])
@@ -251,6 +253,16 @@ def test_rods_turn_with_free_body(tmp_path):
     np.testing.assert_allclose(turn, np.angle(np.exp(1j * w * 2.0)), atol=1e-9)
     np.testing.assert_allclose(e2[3:7], np.roll(e1[3:7], -1, axis=0), atol=1e-12)
     assert fix.omega[0] == pytest.approx(w, rel=1e-13)
+    # the body's own angle (quaternion) is w t up to the Richardson update's
+    # O((w dt)^2) relative error per turn (LAMMPS's integrator; 1.7e-9 rad here)
+    angle = fix.body_rows()["angle"][0]
+    err = abs(np.angle(np.exp(1j * (angle - 2.0 * w))))
+    assert err <= abs(w) * 2.0 * (w * 0.001) ** 2 / 12, err
+    np.testing.assert_allclose(np.angle(np.exp(1j * (theta - theta0 - angle))), 0.0,
+                               atol=1e-12)
+    # its kinetic energy (rods: translation + spin) is the closed form
+    total = s.sim.modify.get_compute("ke").scalar() + s.sim.modify.get_compute("rot").scalar()
+    assert total == pytest.approx(ekin, rel=1e-13)
 
 
 def test_long_rod_gas_conserves_energy(tmp_path):
