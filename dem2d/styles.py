@@ -12,6 +12,7 @@ from .dump import vtk as dump_vtk  # noqa: F401
 from .compute import stress_atom, temp_deform  # noqa: F401
 from .compute import contact_local  # noqa: F401
 from .dump import local as dump_local, vtk_local as dump_vtk_local  # noqa: F401
+from .dump import vtk_body as dump_vtk_body  # noqa: F401
 from .dump import gsd as dump_gsd  # noqa: F401
 from .fix import external  # noqa: F401
 from .fix import rigid  # noqa: F401

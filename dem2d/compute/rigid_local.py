@@ -8,7 +8,8 @@ number), ``mass``, ``x y z`` (centre in the box), ``xu yu zu`` (unwrapped),
 ``angmomx angmomy angmomz``, ``quatw quati quatj quatk``, ``tqx tqy tqz``,
 ``inertiax inertiay inertiaz`` (z components of in-plane vectors are 0, as
 are x and y of rotations; ``inertiax``/``inertiay`` are not computed in 2D and
-refused).  Body state is on every rank; rank 0 gives the rows of the bodies
+refused), and ``theta`` (dem2d: the body angle, the angle of the body's x axis in
+(-pi, pi], 0 at setup).  Body state is on every rank; rank 0 gives the rows of the bodies
 with at least one rod in the compute's group.
 """
 
@@ -21,7 +22,7 @@ from ..registry import register
 INPUTS = ("id", "mol", "mass", "x", "y", "z", "xu", "yu", "zu", "ix", "iy", "iz",
           "vx", "vy", "vz", "fx", "fy", "fz", "omegax", "omegay", "omegaz",
           "angmomx", "angmomy", "angmomz", "quatw", "quati", "quatj", "quatk",
-          "tqx", "tqy", "tqz", "inertiaz")
+          "tqx", "tqy", "tqz", "inertiaz", "theta")
 INT_INPUTS = ("id", "mol", "ix", "iy", "iz")
 
 
@@ -65,7 +66,7 @@ class ComputeRigidLocal(Compute):
                 "angmomx": zero, "angmomy": zero, "angmomz": fix.angmom,
                 "quatw": fix.quat[:, 0], "quati": zero, "quatj": zero,
                 "quatk": fix.quat[:, 1], "tqx": zero, "tqy": zero, "tqz": fix.torque,
-                "inertiaz": rows["izz"]}
+                "inertiaz": rows["izz"], "theta": rows["angle"]}
         return np.column_stack([np.asarray(cols[k], float) for k in self.keywords])
 
     def local(self):

@@ -146,7 +146,7 @@ class DumpCustom:
         sim = self.sim
         local = self.columns()
         counts = sim.world.gather(len(local))
-        width = len(self.fields)
+        width = local.shape[1]          # the fields, plus any a subclass adds
         if sim.me == 0:
             total = np.empty((sum(counts), width))
             sim.world.Gatherv(np.ascontiguousarray(local),

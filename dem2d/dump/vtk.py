@@ -59,6 +59,10 @@ class DumpRods(DumpCustom):
         data = self.gather()
         if self.sim.me != 0:
             return None, None
+        return self.rod_cells(data)
+
+    def rod_cells(self, data):
+        """Points and cell data of gathered rows of FIELDS, sorted by id."""
         data = data[np.argsort(data[:, 0], kind="stable")]
         col = {f: data[:, k] for k, f in enumerate(FIELDS)}
         n = len(data)
@@ -86,32 +90,29 @@ class DumpRods(DumpCustom):
 @register("dump", "vtk")
 class DumpVTK(DumpRods):
     style = "vtk"
+    extension = ".vtu"
 
     def __init__(self, sim, did, group, every, filename, args):
         if "*" not in filename:
             stem, ext = os.path.splitext(filename)
-            filename = f"{stem}_*{ext or '.vtu'}"
+            filename = f"{stem}_*{ext or self.extension}"
         super().__init__(sim, did, group, every, filename, args)
         stem = os.path.splitext(filename.replace("*", ""))[0].rstrip("_.")
         self.pvd = (stem or "dump") + ".pvd"
         self.series = []          # (time, file name relative to the .pvd)
 
     def write(self):
-        import meshio
         sim = self.sim
         step = sim.update.ntimestep
         self.last_step = step
-        points, cells = self.frame()
+        frame = self.frame()
         if sim.me != 0:
             return
         path = self.filename.replace("*", str(step))
-        n = len(points) // 2
-        mesh = meshio.Mesh(points, [("line", np.arange(2 * n).reshape(n, 2))],
-                           cell_data={k: [v] for k, v in cells.items()})
         try:
             real = real_target(path)
             with pending(temporary_name(real)) as tmp:
-                meshio.write(tmp, mesh, file_format="vtu")
+                self.write_frame(tmp, *frame)
                 os.replace(tmp, real)
             rel = os.path.relpath(path, os.path.dirname(os.path.abspath(self.pvd)))
             if self.append and not self.series:
@@ -122,9 +123,15 @@ class DumpVTK(DumpRods):
         except OSError as exc:
             raise DemError(f"Cannot write dump file {path}: {exc.strerror}",
                            collective=False)
-        except KeyboardInterrupt:       # Ctrl-C: no half-written frame left
-            remove_quietly(tmp)
-            raise
+
+    @staticmethod
+    def write_frame(path, points, cells):
+        """One frame as a .vtu file (meshio): rod i is the line of points 2i, 2i+1."""
+        import meshio
+        n = len(points) // 2
+        mesh = meshio.Mesh(points, [("line", np.arange(2 * n).reshape(n, 2))],
+                           cell_data={k: [v] for k, v in cells.items()})
+        meshio.write(path, mesh, file_format="vtu")
 
     def pvd_text(self):
         rows = "".join(f'    <DataSet timestep="{t!r}" group="" part="0" '

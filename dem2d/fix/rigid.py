@@ -489,8 +489,8 @@ class FixRigid(Fix):
 
     def body_rows(self):
         """Per-body state (rank-replicated): id, mass, xcm, ycm, vx, vy, angle, omega."""
-        q0 = np.clip(self.quat[:, 0], -1.0, 1.0)
-        angle = np.where(self.quat[:, 1] >= 0, 2.0, -2.0) * np.arccos(q0)
+        q0, q3 = self.quat[:, 0], self.quat[:, 1]
+        angle = np.arctan2(2.0 * q0 * q3, q0 * q0 - q3 * q3)   # of ex, in (-pi, pi]
         unwrapped = self.xcm + self.sim.domain.image_shift(self.imagebody)
         return dict(id=np.arange(1, self.nbody + 1), mass=self.masstotal,
                     x=unwrapped, v=self.vcm, angle=angle, omega=self.omega,
