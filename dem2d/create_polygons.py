@@ -1,12 +1,13 @@
 """``create_polygons`` (dem2d extension): N rigid polygons made of rods.
 
-    create_polygons N type T (sides S side L | rect W H) thickness D density RHO
-                    [region ID] seed SEED
+    create_polygons N type T (sides S side L | rect W H | shape FILE) thickness D
+                    density RHO [region ID] seed SEED
 
 Each polygon is a closed chain of rods (one per edge, type T, line density
 RHO), all with a new molecule ID, so ``fix rigid molecule`` (or
 ``rigid/small``) glues them into a body.  Shapes: a regular S-gon of side L,
-or a W x H rectangle.  Centres are drawn uniformly in the region (default:
+a W x H rectangle, or the polygon of a molecule file's Coords (see
+``read_shape``).  Centres are drawn uniformly in the region (default:
 the whole box) and angles uniformly in [-pi, pi); a polygon is kept only if
 its circumscribed disc, widened by D/2, stays D/2 clear of every disc kept
 before and of every existing rod (taken as a disc of its half-length + D/2)
@@ -42,6 +43,8 @@ def create_polygons(sim, args):
                 raise a.error("sides S must be followed by side L")
             vertices = polygons.regular_vertices(nsides, a.number("side", lo=0,
                                                                   lo_open=True))
+        elif key == "shape":
+            vertices = read_shape(sim, a.word("shape file"))
         elif key == "rect":
             vertices = polygons.rectangle_vertices(a.number("W", lo=0, lo_open=True),
                                                    a.number("H", lo=0, lo_open=True))
@@ -57,7 +60,7 @@ def create_polygons(sim, args):
         if key not in opts:
             raise a.error(f"missing keyword {key}")
     if vertices is None:
-        raise a.error("missing shape (sides S side L, or rect W H)")
+        raise a.error("missing shape (sides S side L, rect W H, or shape FILE)")
     dom = sim.domain
     lo, hi = dom.boxlo.copy(), dom.boxhi.copy()
     if opts["region"] is not None:
@@ -86,6 +89,65 @@ def create_polygons(sim, args):
                                           first_molecule=_max(sim, sim.atom.molecule) + 1))
     sim.message(f"Created {count} polygons ({count * len(vertices)} lines) in "
                 f"{MPI.Wtime() - t0:.3g} s; {sim.atom.natoms} atoms in total")
+
+
+def read_shape(sim, path):
+    """Body-frame vertices of a polygon from a LAMMPS molecule file subset: a
+    title line, the header ``K atoms``, and a ``Coords`` section of K lines
+    ``id x y z`` (z = 0): the vertices in id order around the polygon, closed
+    by an edge from the last to the first.  The vertices are shifted so that
+    the rods' mass centre (uniform rods) is the polygon's centre."""
+    text = None
+    if sim.me == 0:
+        try:
+            with open(path) as fh:
+                text = fh.read()
+        except OSError as e:
+            text = e
+    text = sim.world.bcast(text)
+    if isinstance(text, OSError):
+        raise DemError(f"Cannot open create_polygons shape file {path}: {text.strerror}")
+    lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
+    count, k = None, 1
+    while k < len(lines) and (not lines[k] or lines[k][0][0] in "0123456789+-."):
+        if lines[k]:
+            where = f"create_polygons shape {path}:{k + 1}"
+            if lines[k][1:] != ["atoms"]:
+                raise DemError(f"{where}: only the header 'K atoms' is used")
+            count = Args(lines[k][:1], where).integer("atom count", lo=3)
+        k += 1
+    if count is None:
+        raise DemError(f"create_polygons shape {path}: no 'K atoms' header")
+    coords = {}
+    while k < len(lines):
+        if not lines[k]:
+            k += 1
+            continue
+        section, where = " ".join(lines[k]), f"create_polygons shape {path}:{k + 1}"
+        if section != "Coords":
+            raise DemError(f"{where}: section {section} is not supported (a polygon "
+                           "shape is a Coords section)")
+        k += 1
+        while k < len(lines) and len(coords) < count:
+            if lines[k]:
+                c = Args(lines[k], f"create_polygons shape {path}:{k + 1}")
+                vid = c.integer("vertex id", lo=1, hi=count)
+                xyz = [c.number(name) for name in "xyz"]
+                c.done()
+                if xyz[2] != 0.0 or vid in coords:
+                    raise c.error(f"vertex {vid}: z must be 0 and ids unique")
+                coords[vid] = xyz[:2]
+            k += 1
+    if len(coords) != count:
+        raise DemError(f"create_polygons shape {path}: Coords has {len(coords)} of "
+                       f"{count} vertices")
+    v = np.array([coords[i] for i in range(1, count + 1)], float)
+    edge = np.roll(v, -1, axis=0) - v
+    length = np.hypot(edge[:, 0], edge[:, 1])
+    if not np.all(length > 0):
+        raise DemError(f"create_polygons shape {path}: two consecutive vertices coincide")
+    mid = v + 0.5 * edge
+    return v - (length[:, None] * mid).sum(0) / length.sum()
 
 
 def _max(sim, arr):

@@ -188,7 +188,10 @@ class Scene:
     def __init__(self, data, body):
         self.sim = Simulation(world=MPI.COMM_SELF, screen=io.StringIO(), logname=None)
         for line in (f"units lj\ndimension 2\natom_style line\nboundary p p p\n"
-                     f"read_data {data}\n" + body).strip().splitlines():
+                     f"read_data {data}\n"
+                     # thermo without temp and ke: in scenes of bodies only the
+                     # rods' compute temp has dof < 0 (an error, as in LAMMPS)
+                     "thermo_style custom step pe\n" + body).strip().splitlines():
             self.sim.input.one(line)
 
     def run(self, n):
@@ -404,3 +407,68 @@ def test_bodystyles_define_the_same_bodies(tmp_path):
     assert np.ptp(ends["molecule"][:, 0]) > 0
     for name in ("group", "custom", "single"):
         np.testing.assert_allclose(ends[name], ends["molecule"], rtol=0, atol=1e-12)
+
+
+TEMPS = """group part id <= 30
+group mixed union part free
+compute t1 mixed temp
+compute t2 all temp
+compute_modify t2 extra/dof 5
+compute t4 mixed temp
+compute_modify t4 extra/dof 0
+"""
+
+
+def _with_temps(style, name, lammps, temps=TEMPS, columns="c_t1 c_t2 c_t4", steps=200):
+    text = script(style, f"{name}.t.dump", steps, "infile bodies.txt", lammps)
+    return text.replace("timestep 0.002", temps + "timestep 0.002").replace(
+        "pe temp", "pe temp " + columns)
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("style,nprocs", [("rigid", 2), ("rigid/small", 1)])
+def test_temperature_dof_of_partial_bodies_match_lammps(short_gas, style, nprocs):
+    """compute temp of a group with part of a body (rods 1-30: the first 8
+    bodies and 2 of the 3 rods of body 9) and the free rods, of all rods with
+    compute_modify extra/dof 5, and with extra/dof 0: the same temperatures
+    (hence dof) as LAMMPS, which removes 3M - 3 of the group's 2 per rod for
+    each body whose M rods are all in the group and nothing for a partial
+    body, with the same warning."""
+    work = short_gas
+    out = {}
+    for name, lammps in (("lmp", True), ("dem2d", False)):
+        text = _with_temps(style, name, lammps)
+        if lammps:
+            run_lmp(text, str(work), input_name="in.lmp", log_name="log.lmp")
+            log = work / "log.lmp"
+        else:
+            run_dem2d(text, str(work), nprocs=nprocs, input_name="in.temps")
+            log = work / "log.dem2d"
+        assert "WARNING: Computing temperature of portions of rigid bodies" in \
+            log.read_text(), name
+        out[name] = read_thermo(str(log))[-1]
+    ref, got = out["lmp"], out["dem2d"]
+    for key in ("c_t1", "c_t2", "c_t4", "Temp"):
+        assert np.abs(got[key] - ref[key]).max() <= 1e-9 * np.abs(ref[key]).max(), key
+    # dof: mixed 2*40 - 2 - (4*6 + 4*9) = 18, all 2*66 - 5 - 120 = 7, extra 0: 20
+    ke = ref["c_t1"][0] * 18
+    assert ref["c_t4"][0] == pytest.approx(ke / 20, rel=1e-12)
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_temperature_of_body_rods_only_is_refused_as_lammps(short_gas):
+    """A group of only the bodies' rods has 2 dof per rod but loses 3M - 3 per
+    body: 2*56 - 2 - 120 < 0, which LAMMPS (and dem2d) stop on."""
+    work = short_gas
+    temps = "compute t3 bodies temp\n"
+    for name, lammps in (("lmp", True), ("dem2d", False)):
+        text = _with_temps("rigid", name, lammps, temps, "c_t3", steps=10)
+        if lammps:
+            with pytest.raises(RuntimeError, match="degrees of freedom < 0"):
+                run_lmp(text, str(work), input_name="in.lmp", log_name="log.lmp")
+        else:
+            proc = run_dem2d(text, str(work), input_name="in.t3", check=False)
+            assert proc.returncode != 0
+            assert "ERROR: Temperature compute degrees of freedom < 0 (compute t3: " \
+                "2 x 56 rods - 2 extra - 120 removed by fixes = -10;" in \
+                proc.stdout + proc.stderr

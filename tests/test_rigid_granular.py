@@ -16,12 +16,16 @@ import pytest
 from gran_scenes import Scene
 from rigid_scenes import polygon_gas, polygon_pile
 
+# scenes of bodies only: compute temp of all rods would have dof < 0 (2 per rod,
+# 3M - 3 removed per body), which stops the run as in LAMMPS; thermo shows pe
+
 SIDE, THICK = 3.0, 0.5
 
 BODY = """pair_coeff * * {d} {d}
 neighbor 0.3 bin
 neigh_modify delay 0 every 1 check yes exclude molecule/intra all
 comm_modify vel yes
+thermo_style custom step pe
 fix 1 all rigid/small molecule
 timestep {dt}
 compute ke all ke
@@ -95,6 +99,7 @@ neigh_modify delay 0 every 1 check yes exclude molecule/intra all
 comm_modify vel yes
 fix 2 all gravity 1.0 vector 0 -1 0
 fix 3 all wall/gran hooke/history 2000 NULL 50.0 NULL 0.5 1 yplane 0.0 NULL
+thermo_style custom step pe
 fix 1 all rigid molecule
 timestep {dt}
 compute ke all ke
@@ -141,6 +146,7 @@ def test_square_landing_flat_restitution(tmp_path, gamma_n):
 pair_coeff * * {THICK} {THICK}
 neigh_modify exclude molecule/intra all
 fix 3 all wall/gran hooke {kn} NULL {gamma_n} NULL 0.0 1 yplane 0.0 NULL
+thermo_style custom step pe
 fix 1 all rigid molecule
 timestep {dt}
 """, boundary="p f p")
@@ -174,6 +180,7 @@ pair_coeff * * {THICK} {THICK}
 neighbor 0.3 bin
 neigh_modify delay 0 every 1 check yes exclude molecule/intra all
 comm_modify vel yes
+thermo_style custom step pe
 fix 1 all rigid molecule
 """)
 
@@ -257,6 +264,7 @@ neigh_modify exclude molecule/intra all
 comm_modify vel yes
 fix 2 all gravity 1.0 vector {math.sin(angle)} {-math.cos(angle)} 0
 fix 3 all wall/gran {gran} yplane 0.0 NULL
+thermo_style custom step pe
 fix 1 all rigid molecule
 timestep {dt}
 """, boundary="p f p"), dt

@@ -21,10 +21,11 @@ class ComputeTemp(Compute):
     def dof_compute(self):
         """dof = dim N - extra/dof (compute_modify; the dimension by default) - fix dof."""
         sim = self.sim
-        natoms = sim.group.count(self.group)
+        natoms = self.natoms_temp = sim.group.count(self.group)
         dim = sim.dimension
-        extra = dim if self.extra_dof is None else self.extra_dof
-        self.dof = dim * natoms - extra - sim.modify.extra_dof(self.groupbit)
+        extra = self.extra_used = dim if self.extra_dof is None else self.extra_dof
+        self.fix_dof = sim.modify.extra_dof(self.groupbit)
+        self.dof = dim * natoms - extra - self.fix_dof
         self.tfactor = (sim.mvv2e / (self.dof * sim.boltz)) if self.dof > 0 else 0.0
 
     def init(self):
@@ -37,6 +38,14 @@ class ComputeTemp(Compute):
 
     def scalar(self):
         self.refresh_dof()
+        if self.dof < 0 and self.natoms_temp > 0:   # e.g. rods of rigid bodies (LAMMPS)
+            dim = self.sim.dimension
+            raise DemError(
+                f"Temperature compute degrees of freedom < 0 (compute {self.id}: "
+                f"{dim} x {self.natoms_temp} rods - {self.extra_used:g} extra - "
+                f"{self.fix_dof} removed by fixes = {self.dof:g}; LAMMPS stops here too: a rigid body of M rods "
+                "removes 3M - 3; give thermo a temperature of a group with free rods "
+                "(thermo_modify temp) or a thermo_style without temp and ke)")
         atom = self.sim.atom
         n = atom.nlocal
         sel = self.local_mask()

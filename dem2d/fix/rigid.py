@@ -453,6 +453,7 @@ class FixRigid(Fix):
         self.setupflag = True
         self.restored = not self.state_read     # later calls: same state, no skip
         self.state_read = True
+        self.refresh_local()            # computes may count dof before the run's init
 
     # ---- output -----------------------------------------------------------------------
     def scalar(self):
