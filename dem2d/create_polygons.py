@@ -25,6 +25,7 @@ from mpi4py import MPI
 from . import polygons
 from .args import Args
 from .errors import DemError
+from .files import read_text_shared
 
 
 def create_polygons(sim, args):
@@ -97,16 +98,7 @@ def read_shape(sim, path):
     ``id x y z`` (z = 0): the vertices in id order around the polygon, closed
     by an edge from the last to the first.  The vertices are shifted so that
     the rods' mass centre (uniform rods) is the polygon's centre."""
-    text = None
-    if sim.me == 0:
-        try:
-            with open(path) as fh:
-                text = fh.read()
-        except OSError as e:
-            text = e
-    text = sim.world.bcast(text)
-    if isinstance(text, OSError):
-        raise DemError(f"Cannot open create_polygons shape file {path}: {text.strerror}")
+    text = read_text_shared(sim, path, "create_polygons shape file")
     lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
     count, k = None, 1
     while k < len(lines) and (not lines[k] or lines[k][0][0] in "0123456789+-."):

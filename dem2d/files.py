@@ -16,6 +16,8 @@ import errno
 import os
 import re
 
+from .errors import DemError
+
 _PENDING = set()      # temporaries being written by this process
 
 
@@ -116,3 +118,19 @@ def space_error(path, what, need):
         return (f"Cannot write {what} file {path}: not enough disk space "
                 f"({need / 1e6:.3g} MB needed, {free / 1e6:.3g} MB free)")
     return None
+
+
+def read_text_shared(sim, path, what):
+    """The text of a small input file, read on rank 0 and sent to every rank;
+    ``ERROR: Cannot open WHAT PATH: reason`` on all ranks when it cannot be read."""
+    text = None
+    if sim.me == 0:
+        try:
+            with open(path) as fh:
+                text = fh.read()
+        except OSError as e:
+            text = e
+    text = sim.world.bcast(text)
+    if isinstance(text, OSError):
+        raise DemError(f"Cannot open {what} {path}: {text.strerror}")
+    return text

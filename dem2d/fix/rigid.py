@@ -27,6 +27,7 @@ from mpi4py import MPI
 
 from ..args import Args
 from ..errors import DemError
+from ..files import read_text_shared
 from ..jit import HEAD, PAIRS, RUN, register_warmup
 from ..kernels import rigid as kr
 from ..modify import Fix
@@ -245,16 +246,7 @@ class FixRigid(Fix):
         ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz ixcm iycm izcm``
         (id: molecule ID for molecule bodies, else the body number)."""
         sim = self.sim
-        text = None
-        if sim.me == 0:
-            try:
-                with open(self.infile) as fh:
-                    text = fh.read()
-            except OSError as e:
-                text = e
-        text = sim.world.bcast(text)
-        if isinstance(text, OSError):
-            raise DemError(f"Cannot open fix rigid infile {self.infile}: {text.strerror}")
+        text = read_text_shared(sim, self.infile, "fix rigid infile")
         lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
         lines = [w for w in lines if w]
         where = f"fix rigid infile {self.infile}"
