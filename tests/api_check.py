@@ -193,9 +193,11 @@ def check_scene(work, comm):
     expect_error(lambda: lmp.extract_compute("nope", api.LMP_STYLE_GLOBAL,
                                              api.LMP_TYPE_SCALAR), "nope")
 
-    # extract_fix: gravity's energy is -sum m g.x (g = (0, -0.5))
+    # extract_fix: gravity's energy is -sum m g.x (g = (0, -0.5)) over the
+    # unwrapped centres (LAMMPS's fix gravity unmaps them)
     eg = lmp.extract_fix("g", api.LMP_STYLE_GLOBAL, api.LMP_TYPE_SCALAR)
-    assert abs(eg - 0.5 * np.sum(mass * x[:, 1])) < 1e-12 * abs(eg)
+    yu = x[:, 1] + image[:, 1] * box[1]
+    assert abs(eg - 0.5 * np.sum(mass * yu)) < 1e-12 * abs(eg)
 
     # extract_variable
     assert lmp.extract_variable("s") == lmp.get_thermo("c_S[1]")
