@@ -107,8 +107,8 @@ def create_lines(sim, args):
         region = dom.regions.get(opts["region"])
         if region is None:
             raise DemError(f"Create_lines region {opts['region']} does not exist")
-        if region.style != "block" or not region.interior:
-            raise DemError("Create_lines region must be a block with side in")
+        if region.style != "block" or getattr(region, "dynamic", False) or not region.interior:
+            raise DemError("Create_lines region must be a static block with side in")
         lo, hi = np.maximum(lo, region.lo), np.minimum(hi, region.hi)
         if np.any(lo >= hi):
             raise DemError("Create_lines region does not overlap the box")

@@ -6,6 +6,9 @@ Lattice spacing is 1 (dem2d has no lattice command), so both units agree.
 import numpy as np
 
 from .errors import DemError
+from .region_shapes import make_region
+
+DYNAMIC = {"move", "rotate", "open"}      # a block with these is region_shapes'
 
 
 class RegionBlock:
@@ -68,6 +71,7 @@ def region_command(sim, args):
         return
     if rid in sim.domain.regions:
         raise DemError(f"Reuse of region ID {rid}")
-    if style != "block":
-        raise DemError(f"Unknown region style {style} (dem2d supports: block)")
-    sim.domain.regions[rid] = RegionBlock(sim, rid, args[2:])
+    if style == "block" and not DYNAMIC.intersection(args[2:]):
+        sim.domain.regions[rid] = RegionBlock(sim, rid, args[2:])
+    else:
+        sim.domain.regions[rid] = make_region(sim, rid, style, args[2:])

@@ -191,7 +191,7 @@ CASES.update({
     "pour_n_zero": (pour_case(n=0), None, "Illegal fix pour command: N must be > 0", "in.bad:13"),
     "pour_no_region": (POUR_HEAD + GRAVITY + "fix p all pour 10 1 5 length one 2\n", None, "Must specify a region in fix pour", "in.bad:13"),
     "pour_region_unknown": (pour_case(region="nope"), None, "Fix pour region ID nope does not exist", "in.bad:13"),
-    "pour_region_side_out": (pour_case(region="out"), None, "Fix pour region must be a block with side in", "in.bad:13"),
+    "pour_region_side_out": (pour_case(region="out"), None, "Fix pour region must be a static block with side in", "in.bad:13"),
     "pour_region_outside_box": (pour_case(region="high"), None, "Insertion region extends outside simulation box", "in.bad:13"),
     "pour_length_zero": (pour_case(length=0), None, "Illegal fix pour length: must be > 0", "in.bad:13"),
     "pour_length_range_negative": (pour_case(extra="length range -1 2"), None, "Illegal fix pour length: must be > 0", "in.bad:13"),

@@ -106,8 +106,8 @@ class FixPour(Fix):
                 region = self.sim.domain.regions.get(rest[0])
                 if region is None:
                     raise DemError(f"Fix pour region ID {rest[0]} does not exist")
-                if region.style != "block" or not region.interior:
-                    raise DemError("Fix pour region must be a block with side in")
+                if region.style != "block" or getattr(region, "dynamic", False) or not region.interior:
+                    raise DemError("Fix pour region must be a static block with side in")
                 self.region, self.lo, self.hi = region, region.lo.copy(), region.hi.copy()
                 i += 2
             elif key == "length":
