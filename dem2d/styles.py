@@ -8,6 +8,7 @@ from .pair import line_lj  # noqa: F401
 from .pair import line_gran  # noqa: F401
 from .fix import deform, gravity, langevin, viscous, wall_gran  # noqa: F401
 from .fix import pour  # noqa: F401
+from .fix import wall_gran_region  # noqa: F401
 from .dump import vtk as dump_vtk  # noqa: F401
 from .compute import stress_atom, temp_deform  # noqa: F401
 from .compute import contact_local  # noqa: F401

@@ -62,10 +62,34 @@ pair_coeff * * 1.0 1.0
     return "p f p", settings, pair
 
 
+def drum_scene(work):
+    """Frictional rods falling in a turning drum (fix wall/gran/region): the
+    lowest hit it at t ~ 0.2, before the restart (step 150, t = 0.3)."""
+    g = np.arange(0.0, 9.01, 1.5)      # 49 rods, the lowest row 2 above the drum
+    x = np.array([(15.5 + a, 12.0 + b) for a in g for b in g])
+    rods = {"box": (0.0, 40.0, 0.0, 40.0), "x": x,
+            "theta": np.linspace(-1.0, 1.0, len(x)), "length": np.full(len(x), 1.0)}
+    write_scene(str(work / "data.rods"), rods, temperature=0.5, seed=4)
+    settings = """neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+fix 1 all nve/line
+fix g all gravity 40.0 vector 0 -1 0
+variable th equal 0.5*time
+region drum cylinder z 20 20 10 INF INF rotate v_th 20 20 0 0 0 1 units box
+fix w all wall/gran/region hooke/history 5000 NULL 50 NULL 0.5 1 region drum
+thermo_style custom step pe f_w f_w[3]
+thermo 50
+"""
+    pair = """pair_style line/gran/hooke/history 5000 NULL 50 NULL 0.5 1
+pair_coeff * * 0.5 0.5
+"""
+    return "f f p", settings, pair
+
+
 # name: writes data.rods in the folder and returns (boundary, settings, pair):
 # settings are the lines a script gives again after read_restart, pair the
 # lines read_restart restores
-SCENES = {"line_lj": lj_scene, "granular_walls": granular_scene}
+SCENES = {"line_lj": lj_scene, "granular_walls": granular_scene, "drum": drum_scene}
 
 HEAD = """units lj
 dimension 2

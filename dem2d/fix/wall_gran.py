@@ -58,6 +58,7 @@ FIXED, WIGGLE, MOVE, VARIABLE, PISTON = range(5)
 @register("fix", "wall/gran")
 class FixWallGran(Fix):
     hooks = ("post_force",)
+    nhist = NHIST          # history floats per rod (fix wall/gran/region: per term)
 
     def __init__(self, sim, fid, group, args):
         super().__init__(sim, fid, group, args)
@@ -101,19 +102,24 @@ class FixWallGran(Fix):
         self._keywords(args[at + 3:], wall)
         self.prev = np.full(2, np.nan)     # v_ walls: position at the last step
         self.t0 = self._time()
+        self._install_history()
+        self.ewall = 0.0
+        self.fw = np.zeros(4)              # this rank's wall forces on rods
+        self.fsum = np.zeros(4)            # summed over ranks (pistons: every step)
+        self.fpiston = 0.0
+
+    def _install_history(self):
+        """Per-rod history arrays in Atom.extra (replacing a fix of the same ID)."""
+        sim = self.sim
         self.history = self.model.history and self.model.xmu > 0.0
-        self.hist = np.zeros((0, NHIST))
-        self.no_hist = np.zeros((0, NHIST))
-        old = sim.modify.fixes.get(fid)
+        self.hist = np.zeros((0, self.nhist))
+        self.no_hist = np.zeros((0, self.nhist))
+        old = sim.modify.fixes.get(self.id)
         if old is not None and old in sim.atom.extra:
             sim.atom.extra.remove(old)
         if self.history:
             self.grow_arrays(sim.atom.nmax)
             sim.atom.extra.append(self)
-        self.ewall = 0.0
-        self.fw = np.zeros(4)              # this rank's wall forces on rods
-        self.fsum = np.zeros(4)            # summed over ranks (pistons: every step)
-        self.fpiston = 0.0
 
     def _keywords(self, words, wall):
         axes = {"x": 0, "y": 1}
@@ -314,7 +320,7 @@ class FixWallGran(Fix):
     def grow_arrays(self, nmax):
         old = len(self.hist)
         if nmax > old:
-            new = np.zeros((nmax, NHIST))
+            new = np.zeros((nmax, self.nhist))
             new[:old] = self.hist
             self.hist = new
 
@@ -330,8 +336,8 @@ class FixWallGran(Fix):
         n = len(buf)
         if n:
             self.grow_arrays(first + n)
-            self.hist[first:first + n] = buf[:, :NHIST]
-        return NHIST
+            self.hist[first:first + n] = buf[:, :self.nhist]
+        return self.nhist
 
     # ---- restart accessors (by tag; not collective) -----------------------------
     def pack_restart(self):
@@ -350,7 +356,7 @@ class FixWallGran(Fix):
         tags = np.asarray(data["tag"], np.int64)
         local = atom.map_tags(tags) if len(tags) else np.zeros(0, np.int64)
         keep = local >= 0
-        self.hist[local[keep]] = np.asarray(data["hist"], float).reshape(-1, NHIST)[keep]
+        self.hist[local[keep]] = np.asarray(data["hist"], float).reshape(-1, self.nhist)[keep]
 
 
 def _number(word, name):
