@@ -5,7 +5,9 @@
                  [arrange random|lattice]
 
 Places N rods of type T, length L (or uniform in [LMIN, LMAX]), line density
-RHO (mass = RHO x length) at rest inside region ID (default: the whole box):
+RHO (mass = RHO x length) at rest inside region ID (default: the whole box;
+a static block, or with ``arrange random`` any region that can be a wall,
+region_shapes.rods_fit):
 
 * ``arrange random`` (default): random sequential addition — centres uniform
   in the region, angles uniform in [-pi, pi); a rod is kept only if its
@@ -31,6 +33,7 @@ from mpi4py import MPI
 
 from .errors import DemError
 from .kernels import create_lines as kernel
+from .region_shapes import rods_fit, wall_extent
 
 
 def _number(word, what, kind=float):
@@ -103,13 +106,21 @@ def create_lines(sim, args):
         raise DemError(f"Invalid atom type {opts['type']} in create_lines command "
                        f"(atom types = {atom.ntypes})")
     lo, hi = dom.boxlo.copy(), dom.boxhi.copy()
+    fit = None                 # a region other than a static block: rods must fit in it
     if opts["region"] is not None:
         region = dom.regions.get(opts["region"])
         if region is None:
             raise DemError(f"Create_lines region {opts['region']} does not exist")
-        if region.style != "block" or getattr(region, "dynamic", False) or not region.interior:
-            raise DemError("Create_lines region must be a static block with side in")
-        lo, hi = np.maximum(lo, region.lo), np.minimum(hi, region.hi)
+        if region.style == "block" and not getattr(region, "dynamic", False) \
+                and region.interior:
+            lo, hi = np.maximum(lo, region.lo), np.minimum(hi, region.hi)
+        else:
+            if opts["arrange"] == "lattice":
+                raise DemError("Create_lines arrange lattice needs a static block region "
+                               "with side in")
+            fit = region
+            ext = wall_extent(region)
+            lo, hi = np.maximum(lo, ext[0]), np.minimum(hi, ext[1])
         if np.any(lo >= hi):
             raise DemError("Create_lines region does not overlap the box")
     wrap = np.array([bool(dom.periodicity[d]) and lo[d] <= dom.boxlo[d]
@@ -118,7 +129,7 @@ def create_lines(sim, args):
     if opts["arrange"] == "lattice":
         x, theta, length = _lattice(opts, lo, hi)
     else:
-        x, theta, length = _random(sim, opts, lo, hi, wrap)
+        x, theta, length = _random(sim, opts, lo, hi, wrap, fit)
     _add(sim, opts, x, theta, length)
     sim.message(f"Created {len(x)} lines ({opts['arrange']}) in "
                 f"{MPI.Wtime() - t0:.3g} s; {atom.natoms} atoms in total")
@@ -130,7 +141,7 @@ def _lengths(rng, opts, m):
     return opts["lmin"] + (opts["lmax"] - opts["lmin"]) * rng.random(m)
 
 
-def _random(sim, opts, lo, hi, wrap):
+def _random(sim, opts, lo, hi, wrap, fit=None):
     n = opts["n"]
     dmin = 0.0 if opts["overlap"] else float(opts["thickness"])
     rng = np.random.Generator(np.random.Philox(key=opts["seed"]))
@@ -164,6 +175,11 @@ def _random(sim, opts, lo, hi, wrap):
         cand[:, 0:2] = lo + span * rng.random((batch, 2))
         cand[:, 2] = rng.uniform(-np.pi, np.pi, batch)
         cand[:, 3] = _lengths(rng, opts, batch)
+        if fit is not None:
+            keep = rods_fit(fit, cand[:, 0:2], cand[:, 2], cand[:, 3],
+                            0.5 * float(opts["thickness"]))
+            tried += int(np.count_nonzero(~keep))
+            cand = cand[keep]
         nacc, used = kernel.place(cand, total, x, theta, length, radius, nacc, head,
                                   nxt, lo, csize, nc, wrap, sim.domain.prd.copy(), dmin,
                                   lo, hi, inside)

@@ -362,3 +362,37 @@ def _block_terms(block, inside):
                 n[d] = 1.0 if lo else -1.0
                 out.append((HALFPLANE, p, n, 0.0))
     return out
+
+
+def rods_fit(region, x, theta, length, radius):
+    """Which rods (centres x, angles, lengths; stadiums of half-thickness
+    ``radius``) lie wholly inside ``region``: clear of each of its walls."""
+    x = np.asarray(x, float)
+    half = 0.5 * np.asarray(length, float)
+    t = np.column_stack((np.cos(theta), np.sin(theta))) * half[:, None]
+    ends = (x - t, x + t)
+    ok = np.ones(len(x), bool)
+    for kind, a, b, r, _ in wall_terms(region):
+        if kind == HALFPLANE:
+            for e in ends:
+                ok &= (e - a) @ b >= radius
+        elif kind == CIRCLE_IN:
+            for e in ends:
+                ok &= r - np.hypot(*(e - a).T) >= radius
+        else:
+            seg = 2.0 * t
+            ll = np.maximum((seg * seg).sum(axis=1), 1e-300)
+            u = np.clip(((a - ends[0]) * seg).sum(axis=1) / ll, 0.0, 1.0)
+            q = ends[0] + seg * u[:, None]
+            ok &= np.hypot(*(q - a).T) - r >= radius
+    return ok
+
+
+def wall_extent(region):
+    """A box (lo, hi) holding the region's inside: the circles' bounds (rods
+    inside them), infinite where only half-planes bound it."""
+    lo, hi = np.full(2, -np.inf), np.full(2, np.inf)
+    for kind, a, _, r, _ in wall_terms(region):
+        if kind == CIRCLE_IN:
+            lo, hi = np.maximum(lo, a - r), np.minimum(hi, a + r)
+    return lo, hi

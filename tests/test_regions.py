@@ -6,6 +6,7 @@ import os
 import re
 import tempfile
 
+import numpy as np
 import pytest
 from gran_scenes import Scene, rods_data
 from lammps_ref import have_lmp, run_lmp
@@ -77,3 +78,43 @@ def test_refused_region_keywords_name_themselves(line, message):
         scene = Scene(path, "")
         with pytest.raises(DemError, match=re.escape(message)):
             scene.lines(line)
+
+
+def test_create_lines_fills_a_circle_and_a_half_circle(tmp_path):
+    """Random rods in a cylinder region and in its lower half (intersect
+    with a plane): every stadium (thickness 0.5) lies inside."""
+    path = rods_data(tmp_path / "d", (0, 40, 0, 40), [[1.0, 1.0]], [0.0], 1.0)
+    scene = Scene(path, """region drum cylinder z 12 28 8 INF INF units box
+region other cylinder z 26 12 10 INF INF units box
+region low plane 0 12 0 0 -1 0 units box
+region half intersect 2 other low
+create_lines 45 type 1 length 2.0 thickness 0.5 density 1.0 region drum seed 3
+group first id 2:46
+create_lines 45 type 1 length 2.0 thickness 0.5 density 1.0 region half seed 4
+group second id 47:91
+""", boundary="f f p")
+    atom = scene.sim.atom
+    n = atom.nlocal
+    ends = np.stack([atom.avec.property(k, n) for k in ("end1x", "end1y", "end2x",
+                                                          "end2y")], axis=1)
+    tag = atom.tag[:n]
+    for lo, hi, c, r, top in ((2, 46, (12, 28), 8.0, None),
+                              (47, 91, (26, 12), 10.0, 12.0)):
+        sel = (tag >= lo) & (tag <= hi)
+        assert sel.sum() == hi - lo + 1
+        e = ends[sel].reshape(-1, 2)
+        radius = np.hypot(e[:, 0] - c[0], e[:, 1] - c[1])
+        assert radius.max() <= r - 0.25 + 1e-12
+        assert radius.max() > r - 1.0                # the rods do reach the wall
+        if top is not None:
+            assert e[:, 1].max() <= top - 0.25 + 1e-12
+
+
+def test_create_lines_refuses_a_region_that_is_not_a_wall(tmp_path):
+    path = rods_data(tmp_path / "d", (0, 40, 0, 40), [[1.0, 1.0]], [0.0], 1.0)
+    scene = Scene(path, "region a cylinder z 10 10 5 INF INF units box\n"
+                        "region b cylinder z 20 10 5 INF INF units box\n"
+                        "region ab union 2 a b", boundary="f f p")
+    with pytest.raises(DemError, match="re-entrant corners"):
+        scene.lines("create_lines 5 type 1 length 1.0 thickness 0.5 density 1.0 "
+                    "region ab seed 3")

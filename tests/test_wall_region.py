@@ -18,6 +18,8 @@ import numpy as np
 import pytest
 from gran_scenes import Scene, rods_data
 
+from dem2d.errors import DemError
+
 BOX = (-30.0, 30.0, -30.0, 30.0)
 
 
@@ -163,3 +165,28 @@ def test_fast_drum_holds_a_sliding_rod_where_friction_balances_gravity(tmp_path)
     assert abs(fy + 4.0) < 1e-3 and abs(fx) < 1e-3
     x = scene.by_tag("x")[0]
     assert abs(tz / (-4.0 * x[0]) - 1) < 2e-3, (tz, x)
+
+
+@pytest.mark.parametrize("side", ["in", "out"])
+def test_hertz_restitution_input_against_a_cylinder_wall(tmp_path, side):
+    vel, _ = bounce(tmp_path, "hertz/history 4e4 NULL 0.6 NULL 0.0 1 damping "
+                    "coeff_restitution", side)
+    sign = -1.0 if side == "in" else 1.0
+    assert abs(sign * vel[0] / 0.6 - 1) < 2e-3, vel
+
+
+@pytest.mark.parametrize("region,fix,message", [
+    ("region wall cylinder z 0 0 10 INF INF units box", "region wall contacts",
+     "keyword contacts is not supported"),
+    ("region wall block -5 5 -5 5 INF INF side out units box", "region wall",
+     "a block with the rods outside is not supported"),
+    (("region a cylinder z 0 0 10 INF INF units box\n"
+     "region b cylinder z 5 0 10 INF INF units box\nregion wall union 2 a b"),
+     "region wall", "re-entrant corners"),
+    ("region wall sphere 0 0 0 10 units box", "region nowall", "does not exist"),
+])
+def test_refused_walls_name_themselves(tmp_path, region, fix, message):
+    path = rods_data(tmp_path / "data", BOX, [[0.0, 0.0]], [0.0], 1.0)
+    scene = Scene(path, body("hooke 1e4 NULL 1 NULL 0 1", region).split("fix 3")[0])
+    with pytest.raises(DemError, match=message):
+        scene.lines(f"fix 3 all wall/gran/region hooke 1e4 NULL 1 NULL 0 1 {fix}")
