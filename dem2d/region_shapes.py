@@ -21,7 +21,7 @@ from .args import Args, variable_name
 from .errors import DemError
 
 BIG = 1.0e20                       # LAMMPS's INF
-HALFPLANE, CIRCLE_IN, CIRCLE_OUT = 0, 1, 2
+HALFPLANE, CIRCLE_IN, CIRCLE_OUT, EDGE, CORNER = 0, 1, 2, 3, 4
 
 
 def _bound(a, what, d, lo, dom):
@@ -263,10 +263,13 @@ class RegionPrism(Region):
         return (aa >= 0.0) & (aa <= 1.0) & (bb >= 0.0) & (bb <= 1.0)
 
     def terms(self, rods_inside):
-        if not rods_inside:
-            raise DemError(f"Region {self.id}: a {self.style} with the rods outside "
-                           "(a convex polygon obstacle) is not supported as a wall")
         lo, hi, xy = self.lo, self.hi, self.xy
+        if not rods_inside:
+            if np.any(np.abs(np.concatenate((lo, hi))) >= BIG):
+                raise DemError(f"Region {self.id}: an infinite {self.style} with the "
+                               "rods outside cannot be a wall")
+            return polygon_terms([lo, (hi[0], lo[1]), (hi[0] + xy, hi[1]),
+                                  (lo[0] + xy, hi[1])])
         edge = np.array([xy, hi[1] - lo[1]])
         side = np.array([edge[1], -edge[0]]) / math.hypot(*edge)   # inward at xlo
         # a point of the xlo face at a finite height (the xhi face is it + A)
@@ -341,16 +344,29 @@ def wall_terms(region, rods_inside=True):
     for kind, a, b, r in region.terms(inside):
         if kind == HALFPLANE:
             a, b = region.to_box(a, b)
+        elif kind == EDGE:
+            a, b = region.to_box(a)[0], region.to_box(b)[0]
         else:
             a, _ = region.to_box(a)
         out.append((kind, a, b, r, region))
     return out
 
 
+def polygon_terms(vertices):
+    """A convex polygon obstacle (vertices counter-clockwise): its edges, and
+    its corners with the number of edges meeting there (2)."""
+    v = [np.asarray(p, float) for p in vertices]
+    edges = [(EDGE, v[k], v[(k + 1) % len(v)], 0.0) for k in range(len(v))]
+    return edges + [(CORNER, p, np.zeros(2), 2.0) for p in v]
+
+
 def _block_terms(block, inside):
     if not inside:
-        raise DemError(f"Region {block.id}: a block with the rods outside is not "
-                       "supported as a wall")
+        lo, hi = block.lo, block.hi
+        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi))):
+            raise DemError(f"Region {block.id}: an infinite block with the rods "
+                           "outside cannot be a wall")
+        return polygon_terms([lo, (hi[0], lo[1]), hi, (lo[0], hi[1])])
     out = []
     for d in range(2):
         for lo in (True, False):
@@ -379,13 +395,38 @@ def rods_fit(region, x, theta, length, radius):
         elif kind == CIRCLE_IN:
             for e in ends:
                 ok &= r - np.hypot(*(e - a).T) >= radius
+        elif kind == CIRCLE_OUT or kind == CORNER:
+            ok &= np.hypot(*(_closest(a, ends[0], ends[1]) - a).T) - r >= radius
         else:
-            seg = 2.0 * t
-            ll = np.maximum((seg * seg).sum(axis=1), 1e-300)
-            u = np.clip(((a - ends[0]) * seg).sum(axis=1) / ll, 0.0, 1.0)
-            q = ends[0] + seg * u[:, None]
-            ok &= np.hypot(*(q - a).T) - r >= radius
-    return ok
+            for e in ends:
+                ok &= np.hypot(*(e - _closest_on(e, a, b)).T) >= radius
+            ok &= ~_crosses(ends[0], ends[1], a, b)
+    return ok & region.match(ends[0]) & region.match(ends[1])
+
+
+def _crosses(p0, p1, a, b):
+    """Segments p0-p1 (rows) properly cross the segment a-b."""
+    def side(o, d, q):
+        return d[..., 0] * (q[..., 1] - o[..., 1]) - d[..., 1] * (q[..., 0] - o[..., 0])
+    d = p1 - p0
+    s1, s2 = side(p0, d, a), side(p0, d, b)
+    s3, s4 = side(a, b - a, p0), side(a, b - a, p1)
+    return (s1 * s2 < 0.0) & (s3 * s4 < 0.0)
+
+
+def _closest(p, e0, e1):
+    """Closest points to the point p on the segments e0-e1 (rows)."""
+    seg = e1 - e0
+    ll = np.maximum((seg * seg).sum(axis=1), 1e-300)
+    u = np.clip(((p - e0) * seg).sum(axis=1) / ll, 0.0, 1.0)
+    return e0 + seg * u[:, None]
+
+
+def _closest_on(e, a, b):
+    """Closest points on the segment a-b to the points e (rows)."""
+    seg = b - a
+    u = np.clip(((e - a) @ seg) / max(seg @ seg, 1e-300), 0.0, 1.0)
+    return a + u[:, None] * seg
 
 
 def wall_extent(region):

@@ -178,8 +178,8 @@ def test_hertz_restitution_input_against_a_cylinder_wall(tmp_path, side):
 @pytest.mark.parametrize("region,fix,message", [
     ("region wall cylinder z 0 0 10 INF INF units box", "region wall contacts",
      "keyword contacts is not supported"),
-    ("region wall block -5 5 -5 5 INF INF side out units box", "region wall",
-     "a block with the rods outside is not supported"),
+    ("region wall block -5 5 -5 INF INF INF side out units box", "region wall",
+     "an infinite block with the rods outside cannot be a wall"),
     (("region a cylinder z 0 0 10 INF INF units box\n"
      "region b cylinder z 5 0 10 INF INF units box\nregion wall union 2 a b"),
      "region wall", "re-entrant corners"),
@@ -190,3 +190,99 @@ def test_refused_walls_name_themselves(tmp_path, region, fix, message):
     scene = Scene(path, body("hooke 1e4 NULL 1 NULL 0 1", region).split("fix 3")[0])
     with pytest.raises(DemError, match=message):
         scene.lines(f"fix 3 all wall/gran/region hooke 1e4 NULL 1 NULL 0 1 {fix}")
+
+
+# ---- convex polygon obstacles (block/prism side out): corners -----------------
+
+KN = 1e4
+
+
+def polygon_forces(vertices, centres, thetas, length=2.0, r=0.5):
+    """Elastic force, torque and energy of rods (one at a time, at rest)
+    against a polygon obstacle, straight from the kernel."""
+    from dem2d.kernels import wall_region
+    from dem2d.region_shapes import polygon_terms
+    terms = np.array([[k, *a, *b, rr, 0, 0, 0, 0, 0]
+                      for k, a, b, rr in polygon_terms(vertices)], float)
+    coef = np.array([KN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    out = []
+    for xc, th in zip(centres, thetas):
+        f = np.zeros((1, 2))
+        tq = np.zeros(1)
+        energy, deep = wall_region.compute(
+            np.array([xc], float), np.zeros((1, 2)), np.zeros(1), f, tq,
+            np.zeros(1, np.int64), np.array([length]), np.array([th]),
+            np.ones(1, np.int64), np.ones(1), np.ones(1, np.int64), np.int64(1), 1,
+            np.array([0.0, r]), terms, np.zeros(2), np.int64(0), coef, False, False,
+            1e-3, np.zeros((1, 4 * len(terms))), np.zeros(3))
+        assert deep < 0
+        out.append((f[0, 0], f[0, 1], tq[0], energy))
+    return np.array(out)
+
+
+SQUARE = [(-5.0, -5.0), (5.0, -5.0), (5.0, 0.0), (-5.0, 0.0)]     # top face y = 0
+
+
+def distance_to_square(p):
+    q = np.clip(p, [-5.0, -5.0], [5.0, 0.0])
+    return np.hypot(*(p - q))
+
+
+def test_rod_end_touching_a_corner_from_every_side_feels_the_exact_overlap():
+    """The end disc (r = 0.5) of a rod pointing away from the corner (5, 0),
+    its centre at 0.45 from the corner, swept from above the top face round
+    to beside the side face: |F| = Kn (r - distance to the block)."""
+    psi = np.linspace(0.02, np.pi / 2 + 0.6, 400)    # from +y round to -y side
+    ends = np.array([5.0, 0.0]) + 0.45 * np.column_stack((np.sin(psi), np.cos(psi)))
+    away = np.column_stack((np.sin(psi), np.cos(psi)))
+    centres = ends + away                              # half-length 1
+    thetas = np.arctan2(-away[:, 1], -away[:, 0])      # end1 = centre - l/2 t = the end
+    res = polygon_forces(SQUARE, centres, thetas)
+    expect = KN * (0.5 - np.array([distance_to_square(e) for e in ends]))
+    assert np.abs(np.hypot(res[:, 0], res[:, 1]) - expect).max() < 1e-9 * KN
+    # the force acts along the line through the end disc centre
+    arm = ends - centres
+    torque = arm[:, 0] * res[:, 1] - arm[:, 1] * res[:, 0]
+    assert np.abs(res[:, 2] - torque).max() < 1e-9 * KN
+    # in the corner's sector it points from the corner to the end disc centre
+    sector = psi < np.pi / 2
+    unit = res[sector, :2] / np.hypot(res[sector, 0], res[sector, 1])[:, None]
+    assert np.abs(unit - away[sector]).max() < 1e-12
+
+
+def test_rod_sliding_off_a_ledge_has_a_continuous_conservative_force():
+    """A flat rod (length 2) at height 0.49 (overlap 0.01) slides over the
+    corner (5, 0) and off: two contacts (2 Kn delta: both ends on the face,
+    then end 1 on the face and the corner under the rod's side) until end 1
+    comes within reach of the corner; one (the corner against end 1, Kn
+    delta) when end 1 is above the corner; none once it is past.  The
+    hand-over is continuous and F = -grad U everywhere (U from the kernel)."""
+    xs = np.linspace(2.0, 6.3, 8601)
+    y, delta = 0.49, 0.01
+    reach = math.sqrt(0.25 - y * y)
+    res = polygon_forces(SQUARE, np.column_stack((xs, np.full_like(xs, y))),
+                         np.zeros_like(xs))
+    fy = res[:, 1]
+    assert np.allclose(fy[xs < 6.0 - reach - 1e-9], 2 * KN * delta, rtol=1e-12)
+    above = np.argmin(np.abs(xs - 6.0))
+    assert abs(fy[above] / (KN * delta) - 1) < 1e-9
+    assert np.all(fy[xs > 6.0 + reach + 1e-9] == 0.0)
+    assert np.abs(np.diff(fy)).max() < 0.03 * KN * delta
+    # conservative: the x force is minus the slope of U along the slide
+    du = np.gradient(res[:, 3], xs)
+    assert np.abs(du + res[:, 0]).max() < 2e-3 * KN * delta
+
+
+def test_rod_rests_on_a_block_obstacle(tmp_path):
+    """A rod lying on top of a `block ... side out` under gravity: two end
+    contacts share m g, the static overlap is m g / (2 Kn), nothing moves."""
+    kn, mass = 1e4, 5.0
+    delta = mass / (2 * kn)
+    path = rods_data(tmp_path / "data", BOX, [[1.0, 0.5 - delta]], [0.0], 5.0)
+    region = "region wall block -10 10 -10 0 INF INF side out units box"
+    scene = Scene(path, body(f"hooke/history {kn} NULL 30.0 NULL 0.5 1", region))
+    scene.run(2000)
+    assert np.abs(scene.by_tag("x")[0] - [1.0, 0.5 - delta]).max() < 1e-9
+    fx, fy, tz = scene.sim.modify.fixes["3"].vector()
+    assert abs(fy + mass) < 1e-9 and abs(fx) < 1e-9
+    assert abs(tz + mass * 1.0) < 1e-8          # the weight acts at x = 1
