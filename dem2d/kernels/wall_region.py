@@ -70,25 +70,25 @@ def _phi(px, py, qx, qy, r, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _far(x, i, row, h, r):
-    """The rod's centre is farther than h + r from the term: no contact."""
-    kind = int(row[0])
+def _far(x, i, terms, t, h, r):
+    """The rod's centre is farther than h + r from term t: no contact."""
+    kind = int(terms[t, 0])
     if kind == HALFPLANE:
-        gap = (x[i, 0] - row[1]) * row[3] + (x[i, 1] - row[2]) * row[4]
+        gap = (x[i, 0] - terms[t, 1]) * terms[t, 3] + (x[i, 1] - terms[t, 2]) * terms[t, 4]
     elif kind == EDGE:
-        qx, qy = _closest(x[i, 0], x[i, 1], row[1], row[2], row[3], row[4])
+        qx, qy = _closest(x[i, 0], x[i, 1], terms[t, 1], terms[t, 2], terms[t, 3], terms[t, 4])
         gap = math.sqrt((x[i, 0] - qx) ** 2 + (x[i, 1] - qy) ** 2)
     else:
-        gap = math.sqrt((x[i, 0] - row[1]) ** 2 + (x[i, 1] - row[2]) ** 2)
+        gap = math.sqrt((x[i, 0] - terms[t, 1]) ** 2 + (x[i, 1] - terms[t, 2]) ** 2)
         if kind == CIRCLE_IN:
-            gap = row[5] - gap
+            gap = terms[t, 5] - gap
         elif kind == CIRCLE_OUT:
-            gap -= row[5]
+            gap -= terms[t, 5]
     return gap > h + r
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _touch(i, ex, ey, nx, ny, delta, wel, wdis, row, x, v, omega, f, torque, rmass,
+def _touch(i, ex, ey, nx, ny, delta, wel, wdis, terms, t, x, v, omega, f, torque, rmass,
            r, model, coef, history, update, dt, hist, k, ref, fw, sqrt_reff):
     """One contact of rod i at its point e (normal n from the wall to the rod,
     overlap delta > 0), elastic force times wel, damping and friction times
@@ -99,9 +99,9 @@ def _touch(i, ex, ey, nx, ny, delta, wel, wdis, row, x, v, omega, f, torque, rma
     fx = wel * fel * nx
     fy = wel * fel * ny
     if wdis > 0.0:
-        wv = row[8]
-        vrx = v[i, 0] - omega[i] * (cy - x[i, 1]) - (row[6] - wv * (cy - row[10]))
-        vry = v[i, 1] + omega[i] * (cx - x[i, 0]) - (row[7] + wv * (cx - row[9]))
+        wv = terms[t, 8]
+        vrx = v[i, 0] - omega[i] * (cy - x[i, 1]) - (terms[t, 6] - wv * (cy - terms[t, 10]))
+        vry = v[i, 1] + omega[i] * (cx - x[i, 0]) - (terms[t, 7] + wv * (cx - terms[t, 9]))
         sx = 0.0
         sy = 0.0
         if history:
@@ -143,6 +143,10 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
     energy = 0.0
     deep = -1
     nt = terms.shape[0]
+    polygon = False
+    for t in range(nt):
+        if terms[t, 0] >= EDGE:
+            polygon = True
     for i in range(nlocal):
         if not (mask[i] & groupbit) or line[i] < 0:
             continue
@@ -152,11 +156,105 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
         c = math.cos(btheta[bl]) * h
         s = math.sin(btheta[bl]) * h
         sqrt_reff = math.sqrt(r)
+        for t in range(nt):
+            kind = int(terms[t, 0])
+            ax = terms[t, 1]
+            ay = terms[t, 2]
+            rw = terms[t, 5]
+            if kind >= EDGE:
+                continue
+            # bound on the centre: rods farther than h + r cannot touch
+            if kind == HALFPLANE:
+                gap = (x[i, 0] - ax) * terms[t, 3] + (x[i, 1] - ay) * terms[t, 4]
+            else:
+                dc = math.sqrt((x[i, 0] - ax) ** 2 + (x[i, 1] - ay) ** 2)
+                gap = rw - dc if kind == CIRCLE_IN else dc - rw
+            if gap > h + r:
+                if history:
+                    for k in range(4):
+                        hist[i, 4 * t + k] = 0.0
+                continue
+            nend = 1 if kind == CIRCLE_OUT else 2
+            for end in range(nend):
+                k = 4 * t + 2 * end
+                if kind == CIRCLE_OUT:
+                    # closest point of the segment to the centre
+                    ex0 = x[i, 0] - c
+                    ey0 = x[i, 1] - s
+                    ll = 4.0 * h * h
+                    u = 0.0
+                    if ll > 0.0:
+                        u = ((ax - ex0) * 2.0 * c + (ay - ey0) * 2.0 * s) / ll
+                        u = min(max(u, 0.0), 1.0)
+                    ex = ex0 + 2.0 * c * u
+                    ey = ey0 + 2.0 * s * u
+                else:
+                    ex = x[i, 0] - c if end == 0 else x[i, 0] + c
+                    ey = x[i, 1] - s if end == 0 else x[i, 1] + s
+                if kind == HALFPLANE:
+                    nx = terms[t, 3]
+                    ny = terms[t, 4]
+                    dist = (ex - ax) * nx + (ey - ay) * ny
+                else:
+                    dx = ex - ax
+                    dy = ey - ay
+                    de = math.sqrt(dx * dx + dy * dy)
+                    if de == 0.0:
+                        if deep < 0:
+                            deep = i
+                        continue
+                    if kind == CIRCLE_IN:
+                        nx = -dx / de
+                        ny = -dy / de
+                        dist = rw - de
+                    else:
+                        nx = dx / de
+                        ny = dy / de
+                        dist = de - rw
+                delta = r - dist
+                if delta <= 0.0:
+                    if history:
+                        hist[i, k] = 0.0
+                        hist[i, k + 1] = 0.0
+                    continue
+                if delta > r and deep < 0:
+                    deep = i
+                phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
+                energy += phi
+                cx = ex - nx * (r - 0.5 * delta)
+                cy = ey - ny * (r - 0.5 * delta)
+                wv = terms[t, 8]
+                vwx = terms[t, 6] - wv * (cy - terms[t, 10])
+                vwy = terms[t, 7] + wv * (cx - terms[t, 9])
+                vrx = v[i, 0] - omega[i] * (cy - x[i, 1]) - vwx
+                vry = v[i, 1] + omega[i] * (cx - x[i, 0]) - vwy
+                sx = 0.0
+                sy = 0.0
+                if history:
+                    sx = hist[i, k]
+                    sy = hist[i, k + 1]
+                fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
+                                                      rmass[i], coef, history, sx, sy,
+                                                      update, dt)
+                if history:
+                    hist[i, k] = sx
+                    hist[i, k + 1] = sy
+                fn = fel + fdamp
+                fx = fn * nx + ftx
+                fy = fn * ny + fty
+                f[i, 0] += fx
+                f[i, 1] += fy
+                torque[i] += (cx - x[i, 0]) * fy - (cy - x[i, 1]) * fx
+                fw[0] -= fx
+                fw[1] -= fy
+                fw[2] -= (cx - ref[0]) * fy - (cy - ref[1]) * fx
+        if not polygon:
+            continue
         # polygon obstacles: each end's end-edge and end-corner energies
         pe0 = pe1 = ne0 = ne1 = 0.0
         for t in range(nt):
             kind = int(terms[t, 0])
-            if kind < EDGE or _far(x, i, terms[t], h, r):
+            if kind < EDGE or _far(x, i, terms, t, h, r):
                 continue
             for end in range(2):
                 ex, ey = _end(x, i, c, s, end)
@@ -176,12 +274,13 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                     else:
                         ne1 += p
         for t in range(nt):
-            row = terms[t]
-            kind = int(row[0])
-            ax = row[1]
-            ay = row[2]
-            rw = row[5]
-            if _far(x, i, row, h, r):
+            kind = int(terms[t, 0])
+            if kind < EDGE:
+                continue
+            ax = terms[t, 1]
+            ay = terms[t, 2]
+            rw = terms[t, 5]
+            if _far(x, i, terms, t, h, r):
                 if history:
                     for k in range(4):
                         hist[i, 4 * t + k] = 0.0
@@ -208,16 +307,16 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 else:
                     ex, ey = _end(x, i, c, s, m)
                 if kind == HALFPLANE:
-                    nx = row[3]
-                    ny = row[4]
+                    nx = terms[t, 3]
+                    ny = terms[t, 4]
                     dist = (ex - ax) * nx + (ey - ay) * ny
                 else:
                     if kind == EDGE:
-                        qx, qy = _closest(ex, ey, ax, ay, row[3], row[4])
+                        qx, qy = _closest(ex, ey, ax, ay, terms[t, 3], terms[t, 4])
                         # an end on the inner side (left of a counter-clockwise
                         # edge) within the edge's span is inside the obstacle
-                        ux = row[3] - ax
-                        uy = row[4] - ay
+                        ux = terms[t, 3] - ax
+                        uy = terms[t, 4] - ay
                         along = (ex - ax) * ux + (ey - ay) * uy
                         if ux * (ey - ay) - uy * (ex - ax) > 0.0 and \
                                 0.0 < along < ux * ux + uy * uy and deep < 0:
@@ -250,7 +349,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                     continue
                 if delta > r and deep < 0:
                     deep = i
-                energy += _touch(i, ex, ey, nx, ny, delta, wel, wdis, row, x, v, omega,
+                energy += _touch(i, ex, ey, nx, ny, delta, wel, wdis, terms, t, x, v, omega,
                                  f, torque, rmass, r, model, coef, history, update, dt,
                                  hist, k, ref, fw, sqrt_reff)
     return energy, deep
