@@ -260,3 +260,5 @@ class PairLineGranHertzHistory(PairLineGran):
 
 
 register_warmup(pair="gran")
+# a rod moving more than half its reach per step: the swept crossing test
+register_warmup("group fast id 3\nvelocity fast set 0 700 0\n")
