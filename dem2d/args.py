@@ -158,3 +158,18 @@ class Args:
             self.i += 1
             return ("v", name)
         return self.number(what, **kw)
+
+
+def type_range(word: str, ntypes: int, command: str = "") -> tuple[int, int]:
+    """LAMMPS type ranges ``*``, ``n*``, ``*n``, ``m*n`` or ``n`` -> (lo, hi)."""
+    try:
+        if "*" not in word:
+            lo = hi = int(word)
+        else:
+            a, b = word.split("*", 1)
+            lo, hi = (int(a) if a else 1), (int(b) if b else ntypes)
+    except ValueError:
+        raise _illegal(command, f"invalid type range '{word}'")
+    if lo < 1 or hi > ntypes or lo > hi:
+        raise _illegal(command, f"type range '{word}' is out of bounds (1-{ntypes})")
+    return lo, hi

@@ -23,3 +23,4 @@ from .compute import msd  # noqa: F401
 from . import compute_modify  # noqa: F401
 from . import pair_modify  # noqa: F401
 from .pair import lj_cut  # noqa: F401
+from .dump import image as dump_image  # noqa: F401
