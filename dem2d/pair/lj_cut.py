@@ -25,13 +25,14 @@ class PairLJCut(Pair):
         a = Args(args, "pair_style lj/cut")
         self.cut_global = a.number("cutoff", lo=0.0, lo_open=True)
         a.done()
-        n = self.ntypes + 1
-        self.epsilon = np.zeros((n, n))
-        self.sigma = np.zeros((n, n))
-        self.cut = np.zeros((n, n))
         self.mix = "geometric"
         self.shift = False
         self.out = np.zeros(4)
+
+    def allocate(self, n):
+        self.epsilon = np.zeros((n, n))
+        self.sigma = np.zeros((n, n))
+        self.cut = np.zeros((n, n))
 
     def coeff(self, args):
         a = Args(args, "pair_coeff")
@@ -114,7 +115,9 @@ class PairZero(Pair):
             a.choice("keyword", ("nocoeff",))
             self.nocoeff = True
         a.done()
-        self.cut = np.zeros((self.ntypes + 1,) * 2)
+
+    def allocate(self, n):
+        self.cut = np.zeros((n, n))
 
     def coeff(self, args):
         a = Args(args, "pair_coeff")
