@@ -34,7 +34,7 @@ REFUSED = ("bond", "autobond", "grid", "tri", "ellipsoid", "body", "compute", "f
 REFUSED_MODIFY = ("amap", "gmap", "bmap", "atrans", "backcolor2", "bcolor", "bdiam",
                   "btrans", "color", "gamma", "gtrans", "lights", "specular", "loadcolors",
                   "savecolors", "framerate", "bitrate", "axestrans", "boxtrans",
-                  "subboxtrans", "ccolor", "ctrans", "fcolor", "ftrans", "sort")
+                  "subboxtrans", "ccolor", "ctrans", "fcolor", "ftrans", "sort", "format")
 FIELDS = ["type", "x", "y", "length", "end1x", "end1y", "end2x", "end2y", "radius"]
 
 
