@@ -182,6 +182,20 @@ run 100
             (dirs[2] / f"m.{step}.ppm").read_bytes()
 
 
+def test_center_dynamic_follows_a_deforming_box(work):
+    """``center d`` reframes every frame, ``center s`` keeps the first view (LAMMPS)."""
+    body = HEAD + """fix 2 all deform 1 x scale 1.4 y scale 0.8 remap x
+dump 1 all image 50 d.*.ppm type type line type 0.6 size 500 400 center d 0.5 0.5 0.5
+dump 2 all image 50 s.*.ppm type type line type 0.6 size 500 400 atom no
+run 100
+"""
+    dirs = run_all(work, "deform", body)
+    for name in ("d.100.ppm", "s.100.ppm", "d.50.ppm"):
+        compare(pixels(dirs["lmp"] / name), pixels(dirs[1] / name))
+        assert (dirs[1] / name).read_bytes() == (dirs[2] / name).read_bytes()
+    assert not np.array_equal(pixels(dirs[1] / "d.100.ppm"), pixels(dirs[1] / "s.100.ppm"))
+
+
 @pytest.mark.parametrize("line,text", [
     ("dump 1 all image 1 f.ppm type type", "one snapshot per file"),
     ("dump 1 all image 1 f.*.ppm type type ssao yes 123 0.5", "ssao"),
