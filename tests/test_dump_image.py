@@ -196,6 +196,43 @@ run 100
     assert not np.array_equal(pixels(dirs[1] / "d.100.ppm"), pixels(dirs[1] / "s.100.ppm"))
 
 
+CROSSING = """crossing rods owned by different ranks
+
+2 atoms
+2 lines
+2 atom types
+0 30 xlo xhi
+0 17 ylo yhi
+-0.5 0.5 zlo zhi
+
+Atoms # line
+
+1 1 1 1 1.0 16.5 8.5 0
+2 1 2 1 1.0 13.5 8.5 0
+
+Lines
+
+1 13.5 5.5 19.5 11.5
+2 10.5 11.5 16.5 5.5
+"""
+
+
+def test_overlap_painted_alike_on_any_rank_count(tmp_path):
+    """Where rods cross, the higher id is on top, however the rods are split
+    over ranks (rank 1 owns id 1 here, rank 0 id 2)."""
+    body = HEAD + "dump 1 all image 1 x.*.ppm type type line type 1.0 size 300 200\nrun 0\n"
+    frames = []
+    for n in (1, 2):
+        d = tmp_path / str(n)
+        d.mkdir()
+        (d / "data.rods").write_text(CROSSING)
+        run_dem2d(body, str(d), nprocs=n)
+        frames.append((d / "x.0.ppm").read_bytes())
+    assert frames[0] == frames[1]
+    img = pixels(tmp_path / "1" / "x.0.ppm")
+    assert tuple(img[104, 150]) == (0, 128, 0)      # the crossing (15, 7): type 2 green
+
+
 @pytest.mark.parametrize("line,text", [
     ("dump 1 all image 1 f.ppm type type", "one snapshot per file"),
     ("dump 1 all image 1 f.*.ppm type type ssao yes 123 0.5", "ssao"),

@@ -35,7 +35,7 @@ REFUSED_MODIFY = ("amap", "gmap", "bmap", "atrans", "backcolor2", "bcolor", "bdi
                   "btrans", "color", "gamma", "gtrans", "lights", "specular", "loadcolors",
                   "savecolors", "framerate", "bitrate", "axestrans", "boxtrans",
                   "subboxtrans", "ccolor", "ctrans", "fcolor", "ftrans", "sort", "format")
-FIELDS = ["type", "x", "y", "length", "end1x", "end1y", "end2x", "end2y", "radius"]
+FIELDS = ["type", "x", "y", "length", "end1x", "end1y", "end2x", "end2y", "radius", "id"]
 
 
 def rgb(name, what):
@@ -200,6 +200,8 @@ class DumpImage(DumpCustom):
         name = path.lower()
         fmt = "PNG" if name.endswith(".png") else \
             "JPEG" if name.endswith((".jpg", ".jpeg")) else "PPM"
+        # drawn in id order: where strokes overlap, any number of ranks paints alike
+        data = data[np.argsort(data[:, 9], kind="stable")]
         img = Image.fromarray(self.render(data), "RGB")
         try:
             real = real_target(path)
