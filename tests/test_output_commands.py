@@ -503,6 +503,6 @@ def test_info_styles(scene):
 
 
 # dem2d's own styles (README): granular rods, the nematic order, contact
-# output and ParaView dumps
+# output, ParaView dumps (per rod, per contact, per rigid body) and GSD
 EXTENSIONS = {"line/gran/hooke", "line/gran/hooke/history", "line/gran/hertz/history",
-              "nematic", "contact/local", "vtk", "vtkhdf", "vtk/local"}
+              "nematic", "contact/local", "vtk", "vtkhdf", "vtk/local", "vtk/body", "gsd"}
