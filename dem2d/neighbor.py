@@ -94,9 +94,11 @@ class Neighbor:
         if i >= len(args):
             raise DemError("Illegal neigh_modify exclude")
         kind = args[i]
-        if kind == "molecule/intra":
+        # "molecule" is the name LAMMPS gave molecule/intra before 2017; its
+        # own examples/ASPHERE/line scripts still use it
+        if kind in ("molecule/intra", "molecule"):
             if i + 1 >= len(args):
-                raise DemError("Illegal neigh_modify exclude molecule/intra: needs a group")
+                raise DemError(f"Illegal neigh_modify exclude {kind}: needs a group")
             self.exclude_groups.append(args[i + 1])
             return i + 2
         if kind == "type":

@@ -17,6 +17,7 @@ class ComputeTemp(Compute):
         super().__init__(sim, cid, group, args)
         if args:
             raise DemError("Illegal compute temp command: takes no arguments")
+        self.warned_dof = False
 
     def dof_compute(self):
         """dof = dim N - extra/dof (compute_modify; the dimension by default) - fix dof."""
@@ -25,6 +26,7 @@ class ComputeTemp(Compute):
         dim = sim.dimension
         extra = dim if self.extra_dof is None else self.extra_dof
         self.dof = dim * natoms - extra - sim.modify.extra_dof(self.groupbit)
+        self.negative_dof = self.dof < 0 and natoms > 0
         self.tfactor = (sim.mvv2e / (self.dof * sim.boltz)) if self.dof > 0 else 0.0
 
     def init(self):
@@ -34,6 +36,13 @@ class ComputeTemp(Compute):
         """Recount the group each time with ``dynamic/dof yes``, else once a run (LAMMPS)."""
         if self.dynamic_dof or getattr(self, "dof", None) is None:
             self.dof_compute()
+        if self.negative_dof and not self.warned_dof:
+            # LAMMPS stops here (bodies of 3+ lines: fix rigid removes 3M - 3 of
+            # their 2M dof), so LAMMPS's own examples/ASPHERE/line cannot run;
+            # dem2d says so once and reports 0, as for no dof
+            self.sim.warning(f"Temperature compute {self.id} degrees of freedom < 0 "
+                             f"({self.dof:g}): temperature reported as 0")
+            self.warned_dof = True
 
     def scalar(self):
         self.refresh_dof()

@@ -1,0 +1,188 @@
+"""LAMMPS's own line examples (examples/ASPHERE/line/in.line, issue 14's "done
+when"): a script in that pattern -- every command, keyword and ordering of
+in.line -- runs unchanged in dem2d on 1 and 2 ranks, and gives LAMMPS's thermo
+where the physics agrees by construction.
+
+The differences are deliberate: LAMMPS's fix rigid treats a line as a
+sphere (moment m l^2/10) and its ``langevin`` draws LAMMPS's random stream.  So
+the LAMMPS reference runs the same script with ``langevin`` replaced by an
+``infile`` of the closed-form moments and ``exclude molecule`` spelled as
+LAMMPS 22Jul2025 wants it (``molecule/intra``; ``molecule`` is its pre-2017
+name, which LAMMPS's in.line still uses and dem2d accepts), on rods shorter
+than the sub-particle size (one LJ site each, as tests/test_rigid.py).
+"""
+
+import numpy as np
+import pytest
+from lammps_ref import have_lmp, read_thermo, run_lmp
+from rigid_scenes import mass_properties, polygon_gas, write_infile
+from scenes import run_dem2d
+
+NBODY, NFREE = 4, 16         # 2 triangles, 2 squares, 8 bodies of two free rods
+BOX = 14.0                   # a dilute gas: round-off grows slowly
+
+# in.line's commands in in.line's order (deform and run lengths shortened)
+IN_LINE = """# rigid polygons of lines, implicit solvent
+units		lj
+atom_style	line
+dimension	2
+
+read_data	data.line
+
+velocity	all create 1.44 320984 loop geom
+
+neighbor	0.3 bin
+neigh_modify	delay 0 every 1 check yes
+neigh_modify	exclude molecule all
+
+pair_style	line/lj 2.5
+pair_coeff	* * 1.0 1.0 1.0 0.25 2.5
+
+fix		2 all rigid molecule langevin 2.0 2.0 1.0 492983
+
+fix		3 all deform 1 x scale 0.9 y scale 0.9
+fix		4 all enforce2d
+
+compute		10 all property/atom end1x end1y end2x end2y
+
+#dump		1 all custom 500 dump1.atom id type x y z ix iy iz
+
+timestep	0.004
+
+compute		1 all erotate/asphere
+compute		2 all ke
+compute		3 all pe
+variable	toteng equal (c_1+c_2+c_3)/atoms
+
+thermo		25
+thermo_style	custom step temp f_2 pe ke c_1 c_2 c_3 v_toteng
+thermo_modify	format float %.16g
+
+run		150
+
+unfix           3
+
+change_box      all triclinic
+
+fix		3 all deform 1 xy erate 0.01 units box
+
+run		100
+"""
+
+LANGEVIN = "langevin 2.0 2.0 1.0 492983"
+
+
+def deterministic(text, lammps):
+    """The same script without the thermostat (LAMMPS's random stream is its
+    own) and with the bodies kept between the runs (``reinit no``: with an
+    infile LAMMPS keeps the body velocities at the second run's setup, dem2d
+    re-reads them from the infile -- measured, a fix rigid follow-up); for
+    LAMMPS with the closed-form moments and today's keyword name."""
+    text = text.replace(LANGEVIN, "reinit no" + (" infile bodies.txt" if lammps else ""))
+    if lammps:
+        text = text.replace("exclude molecule all", "exclude molecule/intra all")
+        text = text.replace("atom_style\tline\n", "atom_style\tline\natom_modify\tmap array\n")
+    return text
+
+
+def pair_free_rods(path):
+    """Join the free rods two by two into bodies: LAMMPS refuses a one-atom
+    body, and bodies of 3+ lines alone leave compute temp negative dof."""
+    with open(path) as fh:
+        lines = fh.read().split("\n")
+    section = None
+    for i, line in enumerate(lines):
+        w = line.split()
+        if len(w) == 1 or (w and w[0] == "Atoms"):
+            section = w[0]
+        elif section == "Atoms" and len(w) >= 10 and int(w[1]) > NBODY:
+            w[1] = str(NBODY + 1 + (int(w[1]) - NBODY - 1) // 2)
+            lines[i] = " ".join(w)
+    with open(path, "w") as fh:
+        fh.write("\n".join(lines))
+
+
+@pytest.fixture(scope="module")
+def scene(tmp_path_factory):
+    work = tmp_path_factory.mktemp("inline")
+    path = str(work / "data.line")
+    polygon_gas(path, nbody=NBODY, nfree=NFREE, rod_length=0.2, box=BOX)
+    pair_free_rods(path)
+    return work
+
+
+def write_lammps_infile(work):
+    """The closed-form bodies with the rod velocities after the script's
+    ``velocity create`` (LAMMPS's own, from its write_data): an infile's vcm
+    and angular momentum replace the ones LAMMPS would sum from the rods."""
+    head = IN_LINE.split("\nneighbor")[0]
+    run_lmp(head + "\nwrite_data data.after\n", str(work), input_name="in.vel",
+            log_name="log.vel")
+    write_infile(str(work / "bodies.txt"), mass_properties(str(work / "data.after")),
+                 range(1, NBODY + NFREE // 2 + 1), box_len=BOX)
+
+
+def _dem2d(work, text, nprocs, name):
+    run_dem2d(text, str(work), nprocs=nprocs, input_name=f"in.{name}{nprocs}")
+    return read_thermo(str(work / "log.dem2d"))
+
+
+def _assert_close(ref, got, rel):
+    assert len(ref) == len(got)
+    for tl, td in zip(ref, got):
+        np.testing.assert_array_equal(tl["Step"], td["Step"])
+        assert set(tl) == set(td)
+        for key in tl:
+            scale = max(np.abs(tl[key]).max(), 1e-300)
+            assert np.abs(tl[key] - td[key]).max() <= rel * scale, key
+
+
+def test_in_line_runs_unchanged_on_1_and_2_ranks(scene):
+    """The thermostatted script as written: both runs finish, the two rank
+    counts agree to round-off (the langevin force is hashed from seed, body and
+    step), the box shrank and then sheared, and the thermostat heats the
+    bodies towards T = 2 in this 1-tau run (f_2 rises from its start; its
+    relaxation is tested against the closed form in tests/test_rigid.py)."""
+    one = _dem2d(scene, IN_LINE, 1, "line")
+    two = _dem2d(scene, IN_LINE, 2, "line")
+    _assert_close(one, two, 1e-9)
+    assert [t["Step"][-1] for t in one] == [150, 250]
+    assert one[1]["f_2"][-1] > one[0]["f_2"][0] + 0.1     # 1.14 -> 1.43 measured
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_in_line_matches_lammps_without_thermostat(scene):
+    """Without the thermostat: thermo (temp, rigid temperature f_2, pe, ke,
+    erotate/asphere, the variable) to round-off against lmp on 1 and 2 ranks,
+    through the box compression, change_box triclinic and the xy shear."""
+    write_lammps_infile(scene)
+    run_lmp(deterministic(IN_LINE, True), str(scene), input_name="in.lmp",
+            log_name="log.lmp")
+    ref = read_thermo(str(scene / "log.lmp"))
+    for n in (1, 2):
+        got = _dem2d(scene, deterministic(IN_LINE, False), n, "det")
+        _assert_close(ref, got, 1e-9)
+    # the run did something: the pair energy changed and the bodies turned
+    assert np.ptp(ref[0]["PotEng"]) > 10 * abs(ref[0]["PotEng"][0])
+    assert ref[1]["c_1"].min() > 0
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_bodies_of_many_lines_warn_where_lammps_stops(tmp_path):
+    """Triangles and squares only (a square's 4 lines have 8 translational dof,
+    LAMMPS removes 9; a triangle's 6, it removes 6): LAMMPS stops at the run
+    with this message (so it cannot run its own data.line, 100 bodies of 350
+    lines); dem2d warns once, reports the temperature as 0 and runs on."""
+    polygon_gas(str(tmp_path / "data.line"), nbody=4, rod_length=0.2)
+    text = IN_LINE.replace(LANGEVIN, "")
+    msg = "Temperature compute degrees of freedom < 0"
+    with pytest.raises(RuntimeError, match=msg):
+        run_lmp(text.replace("exclude molecule all", "exclude molecule/intra all"),
+                str(tmp_path), input_name="in.lmp", log_name="log.lmp")
+    proc = run_dem2d(text, str(tmp_path))
+    warnings = [ln for ln in proc.stdout.splitlines() if "degrees of freedom < 0" in ln]
+    assert warnings == ["WARNING: Temperature compute thermo_temp degrees of freedom < 0 "
+                        "(-4): temperature reported as 0"]
+    thermo = read_thermo(str(tmp_path / "log.dem2d"))
+    assert [t["Step"][-1] for t in thermo] == [150, 250]
+    assert all(np.all(t["Temp"] == 0) and np.all(t["f_2"] > 0) for t in thermo)
