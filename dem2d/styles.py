@@ -12,6 +12,7 @@ from .dump import vtk as dump_vtk  # noqa: F401
 from .compute import stress_atom, temp_deform  # noqa: F401
 from .compute import contact_local  # noqa: F401
 from .dump import local as dump_local, vtk_local as dump_vtk_local  # noqa: F401
+from .dump import vtk_body as dump_vtk_body  # noqa: F401
 from .dump import gsd as dump_gsd  # noqa: F401
 from .fix import external  # noqa: F401
 from .fix import rigid  # noqa: F401
@@ -21,3 +22,5 @@ from .dump import atom as dump_atom, write_dump  # noqa: F401
 from .fix import ave_time, halt, print as fix_print  # noqa: F401
 from .compute import msd  # noqa: F401
 from . import compute_modify  # noqa: F401
+from . import pair_modify  # noqa: F401
+from .pair import lj_cut  # noqa: F401

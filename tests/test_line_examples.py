@@ -168,21 +168,20 @@ def test_in_line_matches_lammps_without_thermostat(scene):
 
 
 @pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
-def test_bodies_of_many_lines_warn_where_lammps_stops(tmp_path):
+def test_bodies_of_many_lines_refused_as_lammps(tmp_path):
     """Triangles and squares only (a square's 4 lines have 8 translational dof,
     LAMMPS removes 9; a triangle's 6, it removes 6): LAMMPS stops at the run
-    with this message (so it cannot run its own data.line, 100 bodies of 350
-    lines); dem2d warns once, reports the temperature as 0 and runs on."""
+    with this message, and so does dem2d (LAMMPS's own data.line, 100 bodies
+    of 350 lines, is such a scene)."""
     polygon_gas(str(tmp_path / "data.line"), nbody=4, rod_length=0.2)
     text = IN_LINE.replace(LANGEVIN, "")
     msg = "Temperature compute degrees of freedom < 0"
     with pytest.raises(RuntimeError, match=msg):
         run_lmp(text.replace("exclude molecule all", "exclude molecule/intra all"),
                 str(tmp_path), input_name="in.lmp", log_name="log.lmp")
-    proc = run_dem2d(text, str(tmp_path))
-    warnings = [ln for ln in proc.stdout.splitlines() if "degrees of freedom < 0" in ln]
-    assert warnings == ["WARNING: Temperature compute thermo_temp degrees of freedom < 0 "
-                        "(-4): temperature reported as 0"]
-    thermo = read_thermo(str(tmp_path / "log.dem2d"))
-    assert [t["Step"][-1] for t in thermo] == [150, 250]
-    assert all(np.all(t["Temp"] == 0) and np.all(t["f_2"] > 0) for t in thermo)
+    proc = run_dem2d(text, str(tmp_path), check=False)
+    assert proc.returncode != 0
+    errors = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
+    assert len(errors) == 1 and errors[0].startswith(f"ERROR: {msg} (compute thermo_temp: "
+                                                     "2 x 14 rods - 2 extra - 30 removed")
+    assert errors[0].endswith("(in.dem2d:37)")

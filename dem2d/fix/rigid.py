@@ -27,6 +27,7 @@ from mpi4py import MPI
 
 from ..args import Args
 from ..errors import DemError
+from ..files import read_text_shared
 from ..jit import HEAD, PAIRS, RUN, register_warmup
 from ..kernels import rigid as kr
 from ..modify import Fix
@@ -245,16 +246,7 @@ class FixRigid(Fix):
         ixx iyy izz ixy ixz iyz vxcm vycm vzcm lx ly lz ixcm iycm izcm``
         (id: molecule ID for molecule bodies, else the body number)."""
         sim = self.sim
-        text = None
-        if sim.me == 0:
-            try:
-                with open(self.infile) as fh:
-                    text = fh.read()
-            except OSError as e:
-                text = e
-        text = sim.world.bcast(text)
-        if isinstance(text, OSError):
-            raise DemError(f"Cannot open fix rigid infile {self.infile}: {text.strerror}")
+        text = read_text_shared(sim, self.infile, "fix rigid infile")
         lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
         lines = [w for w in lines if w]
         where = f"fix rigid infile {self.infile}"
@@ -453,6 +445,7 @@ class FixRigid(Fix):
         self.setupflag = True
         self.restored = not self.state_read     # later calls: same state, no skip
         self.state_read = True
+        self.refresh_local()            # computes may count dof before the run's init
 
     # ---- output -----------------------------------------------------------------------
     def scalar(self):
@@ -489,8 +482,8 @@ class FixRigid(Fix):
 
     def body_rows(self):
         """Per-body state (rank-replicated): id, mass, xcm, ycm, vx, vy, angle, omega."""
-        q0 = np.clip(self.quat[:, 0], -1.0, 1.0)
-        angle = np.where(self.quat[:, 1] >= 0, 2.0, -2.0) * np.arccos(q0)
+        q0, q3 = self.quat[:, 0], self.quat[:, 1]
+        angle = np.arctan2(2.0 * q0 * q3, q0 * q0 - q3 * q3)   # of ex, in (-pi, pi]
         unwrapped = self.xcm + self.sim.domain.image_shift(self.imagebody)
         return dict(id=np.arange(1, self.nbody + 1), mass=self.masstotal,
                     x=unwrapped, v=self.vcm, angle=angle, omega=self.omega,
