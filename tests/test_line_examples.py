@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from lammps_ref import have_lmp, read_thermo, run_lmp
 from rigid_scenes import mass_properties, polygon_gas, write_infile
-from scenes import run_dem2d
+from scenes import data_sections, run_dem2d
 
 NBODY, NFREE = 4, 16         # 2 triangles, 2 squares, 8 bodies of two free rods
 BOX = 14.0                   # a dilute gas: round-off grows slowly
@@ -185,3 +185,91 @@ def test_bodies_of_many_lines_refused_as_lammps(tmp_path):
     assert len(errors) == 1 and errors[0].startswith(f"ERROR: {msg} (compute thermo_temp: "
                                                      "2 x 14 rods - 2 extra - 30 removed")
     assert errors[0].endswith("(in.dem2d:37)")
+
+
+# in.line.srd's commands up to its fix srd, in its order (own data)
+IN_LINE_SRD = """units		lj
+atom_style	line
+atom_modify	first big
+dimension	2
+
+read_data	data.srd
+
+lattice		sq 0.4
+region		plane block INF INF INF INF -0.001 0.001
+lattice		sq 10.0
+create_atoms	2 region plane
+
+group		big type 1
+group		small type 2
+set		group small mass 0.01
+
+pair_style	lj/cut 1.5
+pair_coeff	1 1 1.0 1.0
+pair_coeff	2 2 0.0 1.0 0.0
+pair_coeff	1 2 0.0 1.0
+
+delete_atoms	overlap 1.5 small big
+
+reset_timestep	0
+
+velocity	small create 1.44 87287 loop geom
+
+neighbor	0.3 bin
+neigh_modify	delay 0 every 1 check yes
+neigh_modify	exclude molecule big
+write_data	after.data
+"""
+
+
+def _srd_data(path):
+    """Four rods of type 1 (two molecules) in a 12 x 12 box with two types."""
+    rods = [(1, 1, -3.0, -3.0, 0.3), (2, 1, -2.0, -2.2, 1.2), (3, 2, 2.5, 1.0, 2.0),
+            (4, 2, 3.1, 2.4, -0.7)]
+    with open(path, "w") as fh:
+        fh.write("rods for SRD\n\n4 atoms\n4 lines\n2 atom types\n\n-6 6 xlo xhi\n"
+                 "-6 6 ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # line\n\n")
+        for tag, mol, x, y, _ in rods:
+            fh.write(f"{tag} {mol} 1 1 1.0 {x} {y} 0\n")
+        fh.write("\nLines\n\n")
+        for tag, _, x, y, t in rods:
+            dx, dy = 0.75 * np.cos(t), 0.75 * np.sin(t)
+            fh.write(f"{tag} {x - dx:.16g} {y - dy:.16g} {x + dx:.16g} {y + dy:.16g}\n")
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_in_line_srd_builds_lammps_scene(tmp_path, ranks):
+    """The solvent lattice, its mass, lj/cut with a 0.0 pair cutoff (the pair
+    off) for delete_atoms overlap, and the loop geom velocities: LAMMPS's
+    write_data row by row (atoms kept, positions, masses, velocities)."""
+    _srd_data(str(tmp_path / "data.srd"))
+    lmp_text = IN_LINE_SRD.replace("exclude molecule big", "exclude molecule/intra big")
+    run_lmp(lmp_text.replace("after.data", "lmp.data"), str(tmp_path), input_name="in.lmp",
+            log_name="log.lmp")
+    run_dem2d(IN_LINE_SRD, str(tmp_path), nprocs=ranks)
+    ref, got = data_sections(str(tmp_path / "lmp.data")), data_sections(
+        str(tmp_path / "after.data"))
+    for name in ("Atoms", "Velocities", "Lines"):
+        r, g = ref[name][np.argsort(ref[name][:, 0])], got[name][np.argsort(got[name][:, 0])]
+        assert r.shape == g.shape, name
+        np.testing.assert_allclose(g, r, rtol=1e-12, atol=1e-12, err_msg=name)
+    atoms = ref["Atoms"]
+    assert 100 < len(atoms) < 1440 and set(atoms[:, 2]) == {1, 2}   # some solvent deleted
+
+
+@pytest.mark.parametrize("line,message", [
+    ("neigh_modify\tinclude big", "Illegal neigh_modify keyword include"),
+    ("comm_modify\tmode multi group big vel yes", "comm_modify mode multi is not supported"),
+    ("fix 2 small srd 20 big 1.0 0.25 49894 search 0.2 cubic warn 0.0001 shift yes 49829",
+     "Unknown fix style: srd"),
+])
+def test_in_line_srd_refusals(tmp_path, line, message):
+    """What in.line.srd uses beyond that is refused by name (SRD solvent,
+    neighbor lists of one group, multi-cutoff communication)."""
+    _srd_data(str(tmp_path / "data.srd"))
+    proc = run_dem2d(IN_LINE_SRD.replace("write_data\tafter.data\n", line + "\n"),
+                     str(tmp_path), check=False)
+    assert proc.returncode != 0
+    errors = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
+    assert len(errors) == 1 and errors[0].startswith(f"ERROR: {message}"), errors

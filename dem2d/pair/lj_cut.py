@@ -39,7 +39,8 @@ class PairLJCut(Pair):
         wi, wj = a.word("type I"), a.word("type J")
         eps = a.number("epsilon", lo=0.0)
         sig = a.number("sigma", lo=0.0, lo_open=True)
-        cut = a.number("cutoff", lo=0.0, lo_open=True) if a.more() else self.cut_global
+        # 0 switches the pair off, as LAMMPS (its SRD line example does this)
+        cut = a.number("cutoff", lo=0.0) if a.more() else self.cut_global
         a.done()
         for i, j in self.type_pairs(wi, wj):
             for p, q in ((i, j), (j, i)):
