@@ -273,3 +273,36 @@ def test_in_line_srd_refusals(tmp_path, line, message):
     assert proc.returncode != 0
     errors = [ln for ln in (proc.stdout + proc.stderr).splitlines() if ln.startswith("ERROR")]
     assert len(errors) == 1 and errors[0].startswith(f"ERROR: {message}"), errors
+
+
+# the pair line/lj doc page's example coefficients, in its order (later lines
+# override: type 2's size ends 0.0, the 1-2 cutoff falls back to the global)
+DOC_PAIR = """units lj
+atom_style line
+dimension 2
+read_data data.mixed
+pair_style line/lj 3.0
+pair_coeff * * 1.0 1.0 1.0 0.8 1.12
+pair_coeff 1 2 1.0 2.0 1.0 1.5 1.12 5.0
+pair_coeff 1 2 1.0 0.0 1.0 1.0 2.5
+velocity all create 1.0 4928 loop geom
+fix 1 all nve
+timestep 0.002
+thermo 50
+thermo_style custom step temp ke pe etotal press
+thermo_modify format float %.15g
+run 200
+"""
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+def test_pair_line_lj_doc_example_matches_lammps(tmp_path):
+    """Rods (type 1) and points (type 2): thermo of 200 steps to 1e-10 relative
+    against lmp, dem2d on 1 and 2 ranks."""
+    from test_lammps_scripts import write_mixed
+    write_mixed(str(tmp_path / "data.mixed"))
+    run_lmp(DOC_PAIR, str(tmp_path), input_name="in.lmp", log_name="log.lmp")
+    ref = read_thermo(str(tmp_path / "log.lmp"))
+    for n in (1, 2):
+        _assert_close(ref, _dem2d(tmp_path, DOC_PAIR, n, "doc"), 1e-10)
+    assert np.ptp(ref[0]["PotEng"]) > 1e-3 * np.abs(ref[0]["PotEng"]).max()
