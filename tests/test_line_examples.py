@@ -306,3 +306,71 @@ def test_pair_line_lj_doc_example_matches_lammps(tmp_path):
     for n in (1, 2):
         _assert_close(ref, _dem2d(tmp_path, DOC_PAIR, n, "doc"), 1e-10)
     assert np.ptp(ref[0]["PotEng"]) > 1e-3 * np.abs(ref[0]["PotEng"]).max()
+
+
+# LAMMPS's unit-test pattern for an atom style (unittest/formats), for lines:
+# build in the script, write_data, clear, read it back, delete with compress
+# no, write_restart, clear, read_restart, replicate, write_data
+UNITTEST = """atom_style line
+dimension 2
+pair_style zero 4.0
+units real
+atom_modify map array
+region box block -4 4 -4 4 -0.5 0.5
+create_box 3 box
+create_atoms 1 single -2.0  2.0  0.0
+create_atoms 1 single -2.0 -2.0  0.0
+create_atoms 2 single  2.0  2.0  0.0
+create_atoms 2 single  2.0 -2.0  0.0
+create_atoms 3 single  1.0  0.5  0.0
+create_atoms 3 single  0.5 -1.0  0.0
+set type 1 mass 4.0
+set type 2 mass 2.4
+set type 3 mass 4.4
+set type 1 length 1.0
+set type 2 length 1.5
+set atom 1 theta -90.0
+set atom 2 theta 45.0
+set atom 3 theta 0.0
+set atom 4 theta 30.0
+pair_coeff * *
+write_data first.data nocoeff
+clear
+atom_style line
+pair_style zero 4.0
+units real
+atom_modify map array
+dimension 2
+read_data first.data
+pair_coeff * *
+group two id 2:4:2
+delete_atoms group two compress no
+write_restart line.restart
+clear
+read_restart line.restart
+replicate 1 2 1
+pair_coeff * *
+write_data second.data nocoeff
+"""
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_unittest_pattern_matches_lammps(tmp_path, ranks):
+    """Both data files equal LAMMPS's row by row (sorted by ID): lines and
+    points, masses as densities, ends, the IDs kept by compress no and made by
+    replicate."""
+    (tmp_path / "lmp").mkdir()
+    run_lmp(UNITTEST, str(tmp_path / "lmp"), input_name="in.lmp", log_name="log.lmp")
+    run_dem2d(UNITTEST, str(tmp_path), nprocs=ranks)
+    for name in ("first.data", "second.data"):
+        ref = data_sections(str(tmp_path / "lmp" / name))
+        got = data_sections(str(tmp_path / name))
+        assert set(ref) == set(got), name
+        for sec in ref:
+            r = ref[sec][np.argsort(ref[sec][:, 0])]
+            g = got[sec][np.argsort(got[sec][:, 0])]
+            assert r.shape == g.shape, (name, sec)
+            np.testing.assert_allclose(g, r, rtol=1e-14, atol=1e-14, err_msg=f"{name} {sec}")
+    atoms = data_sections(str(tmp_path / "second.data"))["Atoms"]
+    assert sorted(atoms[:, 0].astype(int)) == [1, 3, 5, 6, 7, 9, 11, 12]
