@@ -31,8 +31,6 @@ class Fix:
     extensive = False
     extvector = None                # vector extensive, if it differs from the scalar
     extlist = None                  # per-element extensive flags (LAMMPS's extlist)
-    extra_dof = None                # compute_modify extra/dof (None: the dimension)
-    dynamic_dof = False             # compute_modify dynamic/dof
     per_atom = False    # per-rod state carried through Atom.extra (Modify registers it)
 
     def __init__(self, sim: Simulation, fid: str, group: str, args: Sequence[str]):
@@ -82,6 +80,8 @@ class Compute:
     style = ""
     scalar_flag = vector_flag = peratom_flag = local_flag = False
     tempflag = pressflag = False    # a temperature / pressure compute
+    extra_dof = None                # compute_modify extra/dof (None: the dimension)
+    dynamic_dof = False             # compute_modify dynamic/dof
     extensive = False
     extvector = None                # vector extensive, if it differs from the scalar
     extlist = None                  # per-element extensive flags (LAMMPS's extlist)
