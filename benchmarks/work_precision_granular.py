@@ -47,6 +47,7 @@ NAME = "work_precision_granular"
 GRAVITY = 10.0
 FRACTIONS = (10, 20, 40, 80, 160)
 REF_FRACTION = 2560
+SCHEMES = ("half_step", "predicted")       # pair_style ... dissipation
 
 
 def extra_args(ap):
@@ -55,8 +56,9 @@ def extra_args(ap):
                     help="simulated time in contact times t_c (default 5)")
 
 
-def script(data, dt, steps, dump):
-    law = (f"hooke/history {hg.KN:g} NULL {hg.GAMMA_N:g} NULL {hg.XMU:g} 1")
+def script(data, dt, steps, dump, scheme):
+    law = (f"hooke/history {hg.KN:g} NULL {hg.GAMMA_N:g} NULL {hg.XMU:g} 1 "
+           f"dissipation {scheme}")
     return "\n".join([
         "units lj", "dimension 2", "atom_style line", "boundary p f p",
         f"read_data {data}", f"pair_style line/gran/{law}", "pair_coeff * * 1 1",
@@ -73,11 +75,11 @@ def script(data, dt, steps, dump):
         f"run {steps}", ""])
 
 
-def run_one(data, dt, steps, workdir):
+def run_one(data, dt, steps, workdir, scheme):
     dump = os.path.join(workdir, "dump.end")
     if os.path.exists(dump):
         os.remove(dump)
-    run = common.run_prog("dem2d", script(data, dt, steps, dump), workdir)
+    run = common.run_prog("dem2d", script(data, dt, steps, dump, scheme), workdir)
     fr = common.read_dump(dump)[steps]
     th = run.thermo()[-1]
     total = [float(th["KinEng"][k] + th["c_rke"][k] + th["PotEng"][k] + th["f_g"][k]
@@ -140,6 +142,43 @@ def lammps_orders(rep, n, side, height, ntc, work):
               f"{ntc} t_c) against their own t_c/{REF_FRACTION} reference:")
 
 
+def scheme_rows(rep, data, tc, dts, ntc, n, scheme, work):
+    """Errors, orders and wall times of one ``dissipation`` scheme against its
+    own t_c/REF_FRACTION reference; returns its curve for the plot."""
+    t_end = ntc * tc
+    ref = run_one(data, tc / REF_FRACTION, ntc * REF_FRACTION, work.sub(f"ref_{scheme}"),
+                  scheme)
+    print(f"[{scheme} reference: {ref['steps']} steps in {ref['time']:.3g} s]", flush=True)
+    res = {}
+    for k, dt in zip(FRACTIONS, dts):
+        r = run_one(data, dt, ntc * k, work.sub(f"dt{k}_{scheme}"), scheme)
+        r["pos_err"] = pos_error(r, ref)
+        r["e_err"] = abs(r["energy"] - ref["energy"]) / n
+        r["lost"] = abs(r["energy"] - r["e0"]) / n
+        res[dt] = r
+        print(f"[{scheme} dt = t_c/{k}: {r['time']:.3g} s, pos err {r['pos_err']:.3g}, "
+              f"E err {r['e_err']:.3g}]", flush=True)
+    rows = [[f"t_c/{k}", f"{dt:.4g}", res[dt]["steps"], fmt(res[dt]["time"]),
+             fmt(res[dt]["pos_err"], 2), fmt(res[dt]["e_err"], 2),
+             fmt(res[dt]["lost"], 3)] for k, dt in zip(FRACTIONS, dts)]
+    rep.table(["dt", "dt value", "steps", "wall s", "max pos err", "E err / rod",
+               "E(0) - E(t) / rod (dissipated)"], rows,
+              f"`dissipation {scheme}`: errors at t = {t_end:.4g} against its own "
+              "reference run (wall times on a loaded machine):")
+    pe = [res[d]["pos_err"] for d in dts]
+    ee = [res[d]["e_err"] for d in dts]
+    rep.table(["order (positions, all dt)", "order (positions, 3 smallest)",
+               "order (energy, all dt)", "order (energy, 3 smallest)",
+               "reference run wall s"],
+              [[f"{slope(dts, pe):.2f}", f"{slope(dts[2:], pe[2:]):.2f}",
+                f"{slope(dts, ee):.2f}", f"{slope(dts[2:], ee[2:]):.2f}",
+                fmt(ref["time"])]],
+              f"`dissipation {scheme}`: measured convergence order (slope of log "
+              "error against log dt):")
+    return (scheme, "o-" if scheme == "half_step" else "s-", [res[d] for d in dts],
+            [f"t_c/{k}" for k in FRACTIONS])
+
+
 def main():
     args = common.parse_args(__doc__.split("\n")[0], extra_args)
     quick = args.quick
@@ -169,36 +208,11 @@ def main():
                 f"({ntc} t_c); dt = t_c/{', t_c/'.join(map(str, FRACTIONS))}; "
                 f"reference dt = t_c/{REF_FRACTION}. dem2d, 1 rank.")
         rep.add()
-        ref = run_one(data, tc / REF_FRACTION, ntc * REF_FRACTION, work.sub("ref"))
-        print(f"[reference: {ref['steps']} steps in {ref['time']:.3g} s]", flush=True)
-        res = {}
-        for k, dt in zip(FRACTIONS, dts):
-            r = run_one(data, dt, ntc * k, work.sub(f"dt{k}"))
-            r["pos_err"] = pos_error(r, ref)
-            r["e_err"] = abs(r["energy"] - ref["energy"]) / n
-            r["lost"] = abs(r["energy"] - r["e0"]) / n
-            res[dt] = r
-            print(f"[dt = t_c/{k}: {r['time']:.3g} s, pos err {r['pos_err']:.3g}, "
-                  f"E err {r['e_err']:.3g}]", flush=True)
-        rows = [[f"t_c/{k}", f"{dt:.4g}", res[dt]["steps"], fmt(res[dt]["time"]),
-                 fmt(res[dt]["pos_err"], 2), fmt(res[dt]["e_err"], 2),
-                 fmt(res[dt]["lost"], 3)] for k, dt in zip(FRACTIONS, dts)]
-        rep.table(["dt", "dt value", "steps", "wall s", "max pos err", "E err / rod",
-                   "E(0) - E(t) / rod (dissipated)"], rows,
-                  f"Errors at t = {t_end:.4g} against the reference run:")
-        pe = [res[d]["pos_err"] for d in dts]
-        ee = [res[d]["e_err"] for d in dts]
-        rep.table(["order (positions, all dt)", "order (positions, 3 smallest)",
-                   "order (energy, all dt)", "order (energy, 3 smallest)",
-                   "reference run wall s"],
-                  [[f"{slope(dts, pe):.2f}", f"{slope(dts[2:], pe[2:]):.2f}",
-                    f"{slope(dts, ee):.2f}", f"{slope(dts[2:], ee[2:]):.2f}",
-                    fmt(ref["time"])]],
-                  "Measured convergence order (slope of log error against log dt):")
+        curves = [scheme_rows(rep, data, tc, dts, ntc, n, scheme, work)
+                  for scheme in SCHEMES]
         if common.lmp_path():
             lammps_orders(rep, n, side, side + 6.0, ntc, work)
-        plot_error_vs_time(rep, [("dem2d", "o-", [res[d] for d in dts],
-                                  [f"t_c/{k}" for k in FRACTIONS])],
+        plot_error_vs_time(rep, curves,
                            f"frictional rods falling onto a floor, {n} rods, t = {ntc} t_c",
                            "error against wall time, granular rods")
     rep.save()

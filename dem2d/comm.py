@@ -400,6 +400,15 @@ class Comm:
             return dv
         return dv[None, :] * ingroup[:, None]
 
+    def forward_comm_array(self, arr):
+        """Copy owned rows of a per-atom array (nall, k) onto their ghosts
+        (values that need no periodic shift, e.g. velocity increments)."""
+        for s in self.swaps:
+            buf = np.ascontiguousarray(arr[s.sendlist])
+            rbuf = self._exchange_known(buf, s.sendproc, s.recvproc, s.nrecv, 70)
+            if s.nrecv:
+                arr[s.first:s.first + s.nrecv] = rbuf
+
     def reverse_comm_array(self, arr):
         """Sum ghost rows of a per-atom array (nall, k) onto their owners."""
         for s in reversed(self.swaps):

@@ -27,16 +27,27 @@ gamma_t NULL then means half the derived normal damping coefficient (per
 contact); a number is gamma_t [1/time] as without the keyword.
 ``limit_damping`` clips the attractive end of the collision, so e is then
 somewhat higher than requested.
+
+``dissipation half_step|predicted`` (dem2d, anywhere after the six
+coefficients): the velocity the normal and tangential damping see.  At the
+force computation velocity Verlet only knows the half-step velocity
+v_(n+1/2), half a step behind the positions, which makes damped contacts
+first order in dt.  ``predicted`` uses v_pred = 2 v_(n+1/2) - v_n = v_n +
+dt a_n, an estimate of the end-of-step velocity accurate to O(dt^2)
+(fix/predicted_velocity.py); the friction spring still integrates the
+half-step slip (the midpoint rule).  Elastic forces never see a velocity.
 """
 
 import math
 
-from .args import number
+from .args import Args, number
 from .errors import DemError
 
 HOOKE, HOOKE_HISTORY, HERTZ_HISTORY = 0, 1, 2
 MODELS = {"hooke": HOOKE, "hooke/history": HOOKE_HISTORY,
           "hertz/history": HERTZ_HISTORY}
+DISSIPATION = ("half_step", "predicted")
+DEFAULT_DISSIPATION = "half_step"
 
 
 class GranModel:
@@ -44,9 +55,11 @@ class GranModel:
 
     ``coef`` is the float array the kernels take:
     [Kn, Kt, gamma_n, gamma_t (0 if dampflag is 0), xmu, limit_damping, zeta,
-    ratio]: zeta > 0 is the coeff_restitution damping factor (gamma_n is then
-    0) and ratio the tangential damping as a fraction of the normal one
-    (1/2 for gamma_t NULL with coeff_restitution, else 0).
+    ratio, midspring]: zeta > 0 is the coeff_restitution damping factor
+    (gamma_n is then 0), ratio the tangential damping as a fraction of the
+    normal one (1/2 for gamma_t NULL with coeff_restitution, else 0) and
+    midspring 1 for the Hertz spring increment at mid-step (dissipation
+    predicted).
     """
 
     def __init__(self, model, args, what):
@@ -58,6 +71,13 @@ class GranModel:
         self.history = self.model != HOOKE
         self.hertz = self.model == HERTZ_HISTORY
         args = list(args)
+        self.dissipation = DEFAULT_DISSIPATION
+        if "dissipation" in args[6:]:
+            at = args.index("dissipation", 6)
+            cursor = Args(args[at + 1:at + 2], what)
+            self.dissipation = cursor.choice("dissipation", DISSIPATION)
+            del args[at:at + 2]
+        self.predicted = self.dissipation == "predicted"
         self.restitution = None
         if len(args) >= 2 and args[-2] == "damping":
             if args[-1] != "coeff_restitution":
@@ -68,7 +88,8 @@ class GranModel:
                 if len(args) > 2 else None
         if len(args) not in (6, 7) or (len(args) == 7 and args[6] != "limit_damping"):
             raise DemError(f"Illegal {what} command: expected Kn Kt gamma_n gamma_t "
-                           "xmu dampflag [limit_damping] [damping coeff_restitution]")
+                           "xmu dampflag [limit_damping] [damping coeff_restitution] "
+                           "[dissipation half_step|predicted]")
         self.kn = number(args[0], "Kn", what)
         self.kt = 2.0 / 7.0 * self.kn if args[1] == "NULL" else \
             number(args[1], "Kt", what)
@@ -100,10 +121,16 @@ class GranModel:
             self.gammat = self.ratio = 0.0
 
     @property
+    def damped(self):
+        """Any damping force (the only forces that see a velocity)."""
+        return bool(self.gamman or self.gammat or self.zeta)
+
+    @property
     def coef(self):
         import numpy as np
         return np.array([self.kn, self.kt, self.gamman, self.gammat, self.xmu,
-                         1.0 if self.limit_damping else 0.0, self.zeta, self.ratio])
+                         1.0 if self.limit_damping else 0.0, self.zeta, self.ratio,
+                         1.0 if self.hertz and self.predicted else 0.0])
 
     def contact_time(self, meff, reff, rsum):
         """Duration of a binary normal collision of effective mass ``meff``.

@@ -29,9 +29,10 @@ def counting(fix, kind, test):
     unpack = fix.unpack_exchange
 
     def wrapped(first, buf):
+        width = unpack(first, buf)       # buf: this fix's columns, then others'
         if len(buf):
-            arrived[kind] += int(np.count_nonzero(test(buf)))
-        return unpack(first, buf)
+            arrived[kind] += int(np.count_nonzero(test(buf[:, :width])))
+        return width
     fix.unpack_exchange = wrapped
 
 
@@ -41,7 +42,7 @@ for fix in sim.atom.extra:
         counting(fix, "pair", lambda b: np.any((b[:, 1::4] >= 0) &
                                                ((b[:, 3::4] != 0) | (b[:, 4::4] != 0)),
                                                axis=1))
-    else:
+    elif fix.style == "wall/gran":
         counting(fix, "wall", lambda b: np.any(b[:, :8] != 0, axis=1))
 
 for line in lines[k:]:

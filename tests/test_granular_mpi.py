@@ -54,11 +54,14 @@ def write_layer(path):
 
 @pytest.fixture(scope="module")
 def layer(tmp_path_factory):
-    work = tmp_path_factory.mktemp("granmpi")
+    return run_layer(tmp_path_factory.mktemp("granmpi"), SCRIPT, (1, 2, 3))
+
+
+def run_layer(work, script, ranks):
     write_layer(work / "data.layer")
-    (work / "in.layer").write_text(SCRIPT)
+    (work / "in.layer").write_text(script)
     out = {}
-    for n in (1, 2, 3):
+    for n in ranks:
         cmd = [sys.executable, os.path.join(ROOT, "tests", "granular_mpi_check.py"),
                ROOT, "in.layer", f"np{n}.npy"]
         if n > 1:
@@ -83,6 +86,23 @@ def test_same_positions_with_history_on_1_2_3_ranks(layer, nprocs):
     assert np.abs(ref[:, 3] - got[:, 3]).max() < 1e-9
     # rods crossed rank boundaries while sliding (nonzero tangential history)
     assert stats["arrived_pair"] >= 3 and stats["arrived_wall"] >= 3, stats
+
+
+@needs_mpirun
+def test_predicted_dissipation_same_on_1_and_2_ranks(tmp_path):
+    """``dissipation predicted`` (pair and wall): the stored end-of-step
+    velocities migrate with the rods and reach the ghosts."""
+    script = SCRIPT.replace("0.5 1\n", "0.5 1 dissipation predicted\n").replace(
+        "0.1 1 yplane", "0.1 1 dissipation predicted yplane")
+    assert script.count("dissipation predicted") == 2
+    out = run_layer(tmp_path, script, (1, 2))
+    (ref, _), (got, stats) = out[1], out[2]
+    np.testing.assert_array_equal(ref[:, 0], got[:, 0])
+    assert np.abs(ref[:, 1:4] - got[:, 1:4]).max() < 1e-9
+    assert stats["arrived_pair"] >= 3 and stats["arrived_wall"] >= 3, stats
+    # and the scheme is in effect: not the half_step trajectory
+    half = run_layer(tmp_path, SCRIPT, (1,))[1][0]
+    assert np.abs(half[:, 1:3] - ref[:, 1:3]).max() > 1e-6
 
 
 def test_newton_off_keeps_history_on_both_sides(tmp_path):

@@ -47,6 +47,7 @@ from mpi4py import MPI
 
 from ..args import number
 from ..errors import DemError
+from .predicted_velocity import FixPredictedVelocity
 from ..granular import GranModel, report_contact_time
 from ..jit import register_warmup
 from ..kernels import wall_gran as kernel
@@ -101,6 +102,8 @@ class FixWallGran(Fix):
         self.prev = np.full(2, np.nan)     # v_ walls: position at the last step
         self.t0 = self._time()
         self.history = self.model.history and self.model.xmu > 0.0
+        self.predictor = FixPredictedVelocity.install(sim, self) \
+            if self.model.predicted and self.model.damped else None
         self.hist = np.zeros((0, NHIST))
         self.no_hist = np.zeros((0, NHIST))
         self.per_atom = self.history
@@ -176,6 +179,9 @@ class FixWallGran(Fix):
     def _time(self):
         update = self.sim.update
         return update.atime + (update.ntimestep - update.atimestep) * update.dt
+
+    def release(self):
+        FixPredictedVelocity.uninstall(self.sim, self)
 
     def lost_atoms_hint(self):
         return " (rods left the box, e.g. through a wall: reduce the timestep)"
@@ -259,7 +265,10 @@ class FixWallGran(Fix):
         avec = atom.avec
         self._move(update)
         hist = self.hist if self.history else self.no_hist
-        self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque,
+        vd, wd = self.predictor.velocities() if self.predictor and update \
+            else (atom.v, atom.omega)
+        self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, vd, wd, atom.f,
+                                          atom.torque,
                                           atom.line, avec.length, avec.theta, atom.type,
                                           atom.rmass, atom.mask, np.int64(self.groupbit),
                                           atom.nlocal, self.rad, np.int64(self.dim),

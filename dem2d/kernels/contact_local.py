@@ -129,9 +129,9 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     sx = hdisp[h, 0]
                     sy = hdisp[h, 1]
                 mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else meff
-                fdamp, ftx, fty, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, meff,
-                                                    mrest, coef, history, sx, sy, False,
-                                                    0.0)
+                fdamp, ftx, fty, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, vrx,
+                                                    vry, meff, mrest, coef, history, sx,
+                                                    sy, False, 0.0)
                 fn = fel + w * fdamp
                 fxp += fn * nx + w * ftx
                 fyp += fn * ny + w * fty
@@ -148,9 +148,9 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                 if history and not sliding:
                     # a sticking spring stores its share: only the dashpot
                     # (the force with the spring relaxed, uncapped) dissipates
-                    _, fvx, fvy, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, meff,
-                                                    mrest, dashpot, history, 0.0, 0.0,
-                                                    False, 0.0)
+                    _, fvx, fvy, _, _ = dissipative(fel, poly, nx, ny, vrx, vry, vrx,
+                                                    vry, meff, mrest, dashpot, history,
+                                                    0.0, 0.0, False, 0.0)
                     pt = -(fvx * vtx + fvy * vty)
                 power += w * (max(pt, 0.0) - fdamp * vn)
                 if sliding:

@@ -1,7 +1,8 @@
 """One granular contact: elastic law, normal damping, tangential force (pure functions).
 
 Shared by the rod-rod pair kernel and the wall kernel.  ``coef`` is
-[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping, zeta, tangential ratio] (see
+[Kn, Kt, gamma_n, gamma_t, xmu, limit_damping, zeta, tangential ratio,
+mid-step Hertz spring] (see
 dem2d/granular.py); the elastic law is Hertz for model 2 (hertz/history),
 Hooke otherwise.  zeta > 0 (``damping coeff_restitution``) replaces the
 gamma_n law by the damping coefficient zeta sqrt(m_c F_el/delta), m_c the
@@ -25,12 +26,14 @@ def elastic(delta, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def dissipative(fel, poly, nx, ny, vrx, vry, meff, mrest, coef, history, sx, sy,
-                update, dt):
+def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, history,
+                sx, sy, update, dt):
     """Normal damping and tangential force of one contact.
 
     n = (nx, ny) points from the other body to this one; vr is this body's
-    velocity minus the other's at the contact point; fel >= 0 is the elastic
+    velocity minus the other's at the contact point, the one damping sees,
+    and vh the half-step one the spring integrates (the same unless
+    ``dissipation predicted``, dem2d/granular.py); fel >= 0 is the elastic
     normal force of this contact; meff the pair's m_eff (gamma laws) and
     mrest this contact's damping mass for restitution input
     (kernels/restitution.py).  (sx, sy) is the tangential spring
@@ -89,8 +92,16 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, mrest, coef, history, sx, sy,
     # neither creates nor destroys spring energy); hooke: poly = 1, w = xi
     root = math.sqrt(poly)
     if update:
-        rx += root * vtx * dt
-        ry += root * vty * dt
+        vhn = vhx * nx + vhy * ny
+        # the increment is sqrt(poly) v_t dt at mid-step: coef[8] (Hertz
+        # with dissipation predicted) takes the overlap there, delta + vn dt/2
+        # (fel = Kn delta poly), not the end-of-step one (first order)
+        grow = root
+        if coef[8] != 0.0:
+            mid = 1.0 + 0.5 * dt * vhn * coef[0] * poly / fel
+            grow = root * math.sqrt(math.sqrt(mid)) if mid > 0.0 else 0.0
+        rx += grow * (vhx - vhn * nx) * dt
+        ry += grow * (vhy - vhn * ny) * dt
     # the spring alone slips at the Coulomb limit (return mapping onto
     # |kt sqrt(poly) w| = fmax): it never holds more than the limit, whatever the
     # damping coefficient does from one step to the next

@@ -166,11 +166,13 @@ def _ends(ends, i, out):
 
 
 @njit(cache=True, error_model="numpy")
-def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
+def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
             nlocal, neigh, firstneigh, numneigh, newton, rad, model, coef,
             history, update, dt, hdisp, hact, eflag, out, flags):
     """Add contact forces and torques for every listed pair (``ends`` from
-    geometry.rod_ends).
+    geometry.rod_ends); damping sees the velocities vd, wd (v, omega or the
+    predicted ones, fix/predicted_velocity.py), the spring and the sweep v,
+    omega.
 
     out[0] = elastic energy U, out[1:4] = virial xx, yy, xy (on eflag),
     out[4] = number of touching vertex-segment terms, out[5] = the largest
@@ -278,8 +280,10 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                 if delta / rsum > maxover:
                     maxover = delta / rsum
                 w = term_weight(vvsum, phi)
-                cx, cy, vrx, vry = contact_motion(pix, piy, nx, ny, ri, delta, v, omega,
+                cx, cy, vhx, vhy = contact_motion(pix, piy, nx, ny, ri, delta, v, omega,
                                                   i, j, xi, yi, xj, yj)
+                _, _, vrx, vry = contact_motion(pix, piy, nx, ny, ri, delta, vd, wd,
+                                                i, j, xi, yi, xj, yj)
                 sx = 0.0
                 sy = 0.0
                 if history and hact[h]:
@@ -287,8 +291,8 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
                     sy = hdisp[h, 1]
                 mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else meff
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      meff, mrest, coef, history, sx,
-                                                      sy, update, dt)
+                                                      vhx, vhy, meff, mrest, coef,
+                                                      history, sx, sy, update, dt)
                 if history:
                     hdisp[h, 0] = sx
                     hdisp[h, 1] = sy

@@ -50,11 +50,12 @@ def wall_collision(x, i, c, s, r, dim, sign, wall, model, kn, sqrt_reff, m, h, n
 
 
 @njit(cache=True, error_model="numpy")
-def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
+def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, mask,
             groupbit, nlocal, rad, dim, walls, has, wvel, model, coef, history,
             update, dt, hist, fw):
     """Add wall forces to rods in the group; fw[2 w + c] = their sum, component
-    c, for wall w (0 = lo, 1 = hi).
+    c, for wall w (0 = lo, 1 = hi).  Damping sees the velocities vd, wd (v,
+    omega or the predicted ones), the friction spring v, omega.
 
     Returns (elastic energy, index of the first rod whose end disc centre is
     past the wall plane, or -1): such a rod is going through the wall.
@@ -113,8 +114,10 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                 energy += phi
                 cx = ex - nx * (r - 0.5 * delta)
                 cy = ey - ny * (r - 0.5 * delta)
-                vrx = v[i, 0] - omega[i] * (cy - x[i, 1]) - wvel[w, 0]
-                vry = v[i, 1] + omega[i] * (cx - x[i, 0]) - wvel[w, 1]
+                vhx = v[i, 0] - omega[i] * (cy - x[i, 1]) - wvel[w, 0]
+                vhy = v[i, 1] + omega[i] * (cx - x[i, 0]) - wvel[w, 1]
+                vrx = vd[i, 0] - wd[i] * (cy - x[i, 1]) - wvel[w, 0]
+                vry = vd[i, 1] + wd[i] * (cx - x[i, 0]) - wvel[w, 1]
                 sx = 0.0
                 sy = 0.0
                 if history:
@@ -122,8 +125,8 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                     sy = hist[i, k + 1]
                 mrest = mcol * fel / (delta * ksum) if ksum > 0.0 else rmass[i]
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      rmass[i], mrest, coef, history,
-                                                      sx, sy, update, dt)
+                                                      vhx, vhy, rmass[i], mrest, coef,
+                                                      history, sx, sy, update, dt)
                 if history:
                     hist[i, k] = sx
                     hist[i, k + 1] = sy

@@ -18,6 +18,7 @@ from mpi4py import MPI
 from ..args import number
 from ..errors import DemError
 from ..fix.contact_history import FixContactHistory
+from ..fix.predicted_velocity import FixPredictedVelocity
 from ..force import Pair
 from ..granular import GranModel, report_contact_time
 from ..jit import register_warmup
@@ -45,6 +46,8 @@ class PairLineGran(Pair):
         self.store = FixContactHistory.install(sim) if self.history else None
         if not self.history:
             FixContactHistory.uninstall(sim)
+        self.predictor = FixPredictedVelocity.install(sim, self) \
+            if self.model.predicted and self.model.damped else None
         self.out = np.zeros(6)
         self.flags = np.zeros(3, np.int64)
         self.empty_disp = np.zeros((0, 2))
@@ -55,6 +58,7 @@ class PairLineGran(Pair):
 
     def release(self):
         FixContactHistory.uninstall(self.sim)
+        FixPredictedVelocity.uninstall(self.sim, self)
 
     def extract(self, name):
         return self.thickness if name == "thickness" else None
@@ -71,8 +75,9 @@ class PairLineGran(Pair):
         else:
             hdisp, hact = self.empty_disp, self.empty_act
         ends = rod_ends(c.x, c.line, atom.avec.length, atom.avec.theta, c.nall)
-        kernel.compute(c.x, np.ascontiguousarray(atom.v[c.idx]),
-                       np.ascontiguousarray(atom.omega[c.idx]), c.f, c.torque, ends,
+        v = np.ascontiguousarray(atom.v[c.idx])
+        omega = np.ascontiguousarray(atom.omega[c.idx])
+        kernel.compute(c.x, v, omega, v, omega, c.f, c.torque, ends,
                        c.type, np.ascontiguousarray(atom.rmass[c.idx]),
                        np.ascontiguousarray(atom.tag[c.idx]), c.npair, c.neigh, c.first,
                        c.ones, False, self.rad, self.mflag, self.coef, bool(self.history),
@@ -218,7 +223,9 @@ class PairLineGran(Pair):
         # as LAMMPS: the setup force computation does not advance history
         update = sim.update.ntimestep != sim.update.firststep
         ends = rod_ends(atom.x, atom.line, avec.length, avec.theta, atom.nall)
-        kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque, ends,
+        vd, wd = self.predictor.velocities() if self.predictor and update \
+            else (atom.v, atom.omega)
+        kernel.compute(atom.x, atom.v, atom.omega, vd, wd, atom.f, atom.torque, ends,
                        atom.type, atom.rmass, atom.tag,
                        atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
                        bool(sim.force.newton_pair), self.rad, self.mflag, self.coef,
