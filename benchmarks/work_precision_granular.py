@@ -26,7 +26,10 @@ shows the position error levelling off at ~1e-2 for dt <= t_c/80, set by
 the chaos of the collision sequence, not by the integrator).  Contacts
 switch on with a kink in the force (Hooke: F = Kn delta from delta = 0), the
 friction spring is integrated with a first-order update, and the damping uses
-half-step velocities, so the order can be below velocity Verlet's 2.
+half-step velocities, so the order can be below velocity Verlet's 2.  Both
+``dissipation`` schemes run (``half_step``, the default, and ``predicted``,
+end-of-step velocities in the damping; dem2d/granular.py), each against its
+own reference.
 
     python benchmarks/work_precision_granular.py [--quick] [--rods N] [--time T_IN_TC]
 """
