@@ -47,6 +47,7 @@ from mpi4py import MPI
 
 from ..args import number
 from ..errors import DemError
+from .predicted_velocity import FixPredictedVelocity
 from ..granular import GranModel, report_contact_time
 from ..jit import register_warmup
 from ..kernels import wall_gran as kernel
@@ -111,6 +112,8 @@ class FixWallGran(Fix):
         """Per-rod history arrays (Modify puts a fix with ``per_atom`` in Atom.extra)."""
         sim = self.sim
         self.history = self.model.history and self.model.xmu > 0.0
+        self.predictor = FixPredictedVelocity.install(sim, self) \
+            if self.model.predicted and self.model.damped else None
         self.hist = np.zeros((0, self.nhist))
         self.no_hist = np.zeros((0, self.nhist))
         self.per_atom = self.history
@@ -182,6 +185,9 @@ class FixWallGran(Fix):
     def _time(self):
         update = self.sim.update
         return update.atime + (update.ntimestep - update.atimestep) * update.dt
+
+    def release(self):
+        FixPredictedVelocity.uninstall(self.sim, self)
 
     def lost_atoms_hint(self):
         return " (rods left the box, e.g. through a wall: reduce the timestep)"
@@ -265,7 +271,10 @@ class FixWallGran(Fix):
         avec = atom.avec
         self._move(update)
         hist = self.hist if self.history else self.no_hist
-        self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, atom.f, atom.torque,
+        vd, wd = self.predictor.velocities() if self.predictor and update \
+            else (atom.v, atom.omega)
+        self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, vd, wd, atom.f,
+                                          atom.torque,
                                           atom.line, avec.length, avec.theta, atom.type,
                                           atom.rmass, atom.mask, np.int64(self.groupbit),
                                           atom.nlocal, self.rad, np.int64(self.dim),

@@ -48,6 +48,10 @@ class FixWallGranRegion(FixWallGran):
         if at == 0:
             raise DemError(f"Illegal {what} command: missing model")
         self.model = GranModel(args[0], args[1:at], what)
+        if self.model.predicted:
+            # the region kernel damps with the half-step velocity only
+            raise DemError(f"Illegal {what} command: dissipation predicted is not "
+                           "supported by region walls in dem2d")
         a = Args(args[at + 1:], what)
         self.region_id = a.word("region ID")
         if self.region_id not in sim.domain.regions:

@@ -107,8 +107,9 @@ def _touch(i, ex, ey, nx, ny, delta, wel, wdis, terms, t, x, v, omega, f, torque
         if history:
             sx = hist[i, k]
             sy = hist[i, k + 1]
-        fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry, rmass[i],
-                                              coef, history, sx, sy, update, dt)
+        fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry, vrx, vry,
+                                              rmass[i], rmass[i], coef, history, sx, sy,
+                                              update, dt)
         if history:
             hist[i, k] = sx
             hist[i, k + 1] = sy
@@ -234,8 +235,8 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
                     sx = hist[i, k]
                     sy = hist[i, k + 1]
                 fdamp, ftx, fty, sx, sy = dissipative(fel, poly, nx, ny, vrx, vry,
-                                                      rmass[i], coef, history, sx, sy,
-                                                      update, dt)
+                                                      vrx, vry, rmass[i], rmass[i], coef,
+                                                      history, sx, sy, update, dt)
                 if history:
                     hist[i, k] = sx
                     hist[i, k + 1] = sy
