@@ -29,7 +29,7 @@ from common import fmt  # noqa: E402
 import stability as st  # noqa: E402
 
 import numpy as np  # noqa: E402
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "drift_granular"
 N = 100

@@ -41,7 +41,7 @@ import common  # noqa: E402
 from common import fmt  # noqa: E402
 
 import numpy as np  # noqa: E402
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "headtohead_granular"
 LENGTH, THICK, DENSITY = 5.0, 1.0, 1.0

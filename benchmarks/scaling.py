@@ -32,7 +32,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import common  # noqa: E402
 from common import fmt, ratio  # noqa: E402
 
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "scaling"
 FULL = [(10 ** 3, 2000), (10 ** 4, 400), (10 ** 5, 100), (10 ** 6, 30)]

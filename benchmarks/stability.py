@@ -31,7 +31,7 @@ import common  # noqa: E402
 from common import fmt  # noqa: E402
 
 import numpy as np  # noqa: E402
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "stability"
 STABLE_TOL = 1e-2

@@ -36,7 +36,7 @@ import common  # noqa: E402
 from common import fmt, ratio  # noqa: E402
 
 import numpy as np  # noqa: E402
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "work_precision"
 LENGTH = 5.0

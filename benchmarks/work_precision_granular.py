@@ -41,7 +41,7 @@ from common import fmt  # noqa: E402
 import headtohead_granular as hg  # noqa: E402
 from work_precision import plot_error_vs_time, pos_error, slope  # noqa: E402
 
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 NAME = "work_precision_granular"
 GRAVITY = 10.0

@@ -1,7 +1,8 @@
 """Style registry: script keywords -> classes, as LAMMPS's ``PairStyle(line/lj, ...)``.
 
-Kinds: "command", "pair", "fix", "compute", "dump".  Adding a style is one
-module with one ``@register`` line plus an import in ``dem2d/styles.py``.
+Kinds: "command", "pair", "fix", "compute", "dump".  Adding a style or command
+is one module with one ``@register`` line: ``dem2d/styles.py`` imports every
+module of the style and command packages.
 """
 
 from .errors import DemError

@@ -67,6 +67,7 @@ from .atom_vec_line import FIELDS_RESTART, WIDTH, layout
 from .errors import DemError
 from . import files
 from .files import real_target, remove_quietly, space_error, temporary_name
+from .registry import register
 
 FORMAT = "dem2d restart"
 VERSION = 1
@@ -404,6 +405,7 @@ def _one_line(exc):
     return " ".join(str(exc).split())
 
 
+@register("command", "write_restart")
 def write_restart_command(sim, args):
     sim.require_box("Write_restart")
     if len(args) != 1:
@@ -433,6 +435,7 @@ class RestartSchedule:
         write_restart(sim, path)
 
 
+@register("command", "restart")
 def restart_command(sim, args):
     if not args:
         raise DemError("Illegal restart command: expected N FILE [FILE2]")
@@ -590,10 +593,12 @@ def _dataset_names(fh):
     return names
 
 
+@register("command", "read_restart")
 def read_restart(sim, args):
     """The read_restart command: ``read_restart FILE [remap]``."""
     import h5py
-    from . import create_box, units as _units
+    from . import units as _units
+    from .commands import create_box
     if not args or len(args) > 2 or (len(args) == 2 and args[1] != "remap"):
         raise DemError("Illegal read_restart command: expected FILE [remap]")
     if sim.domain.box_exist:

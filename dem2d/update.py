@@ -4,6 +4,7 @@ from mpi4py import MPI
 
 from .args import integer, number
 from .errors import DemError
+from .registry import register
 
 
 class Update:
@@ -55,6 +56,7 @@ class Update:
         return dstep * self.dt / dtime
 
 
+@register("command", "run")
 def run_command(sim, args):
     """``run N [upto] [start N1] [stop N2] [pre yes|no] [post yes|no] [every M cmds]``."""
     from .integrate import Verlet

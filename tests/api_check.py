@@ -18,11 +18,11 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 
-from lammps_ref import read_thermo
-from scenes import data_sections
+from lammps_ref import read_thermo  # noqa: E402
+from scenes import data_sections  # noqa: E402
 
-from dem2d import api
-from dem2d.errors import DemError
+from dem2d import api  # noqa: E402
+from dem2d.errors import DemError  # noqa: E402
 
 SCENE = """units lj
 dimension 2

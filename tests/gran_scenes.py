@@ -11,7 +11,8 @@ import numpy as np
 from mpi4py import MPI
 
 from scenes import ROOT  # noqa: F401  (puts the repository on sys.path)
-from dem2d import rodgen, styles  # noqa: F401
+from dem2d import styles  # noqa: F401
+from tools import rodgen
 from dem2d.simulation import Simulation
 
 HEAD = """units lj

@@ -8,7 +8,8 @@ the periodic boundaries, their rods wrapped into the box with image flags.
 import numpy as np
 from scenes import data_sections
 
-from dem2d import polygons, rodgen
+from dem2d import polygons
+from tools import rodgen
 
 
 def polygon_gas(path, nbody=16, side=1.0, box=10.0, seed=3, speed=0.5, gap=0.4, nfree=0,

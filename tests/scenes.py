@@ -16,7 +16,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 sys.path.insert(0, ROOT)
 
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 
 
 def jittered_rods(nx, ny, length, area_fraction, seed=0, min_dist=1.0):

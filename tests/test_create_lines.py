@@ -4,7 +4,7 @@ any number of ranks, IDs after the existing ones."""
 import numpy as np
 import pytest
 
-from dem2d import rodgen
+from tools import rodgen
 from lammps_ref import mpirun_path
 from scenes import data_sections, run_dem2d
 

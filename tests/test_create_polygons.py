@@ -6,7 +6,7 @@ import numpy as np
 from lammps_ref import read_dump
 from scenes import run_dem2d
 
-from dem2d import rodgen
+from tools import rodgen
 
 SCRIPT = """units lj
 dimension 2

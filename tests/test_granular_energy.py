@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from gran_scenes import Scene, rods_data
-from dem2d import rodgen
+from tools import rodgen
 from scenes import write_scene
 
 THERMO = """compute rot all erotate/asphere

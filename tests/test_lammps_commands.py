@@ -5,7 +5,7 @@ dumps are compared."""
 import numpy as np
 import pytest
 
-from dem2d import rodgen
+from tools import rodgen
 from lammps_ref import have_lmp, read_dump, read_thermo, run_lmp
 from scenes import jittered_rods, run_dem2d
 

@@ -10,7 +10,7 @@ import pytest
 from lammps_ref import have_lmp, run_lmp
 from scenes import jittered_rods, run_dem2d
 
-from dem2d import rodgen
+from tools import rodgen
 
 pytestmark = pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
 

@@ -119,7 +119,8 @@ def test_square_landing_flat_restitution(tmp_path, gamma_n):
     m_eff is the rod mass), so M d'' = -4 Kn d - 4 m gamma_n d' with M = 4 m:
     w0^2 = Kn/m, restitution exp(-pi beta/sqrt(1 - beta^2)), beta = gamma_n/(2 w0).
     The square must not turn."""
-    from dem2d import polygons, rodgen
+    from dem2d import polygons
+    from tools import rodgen
     kn, side = 2000.0, 2.0
     sq = polygons.regular_vertices(4, side)
     rods = polygons.polygon_rods(sq, [[8.0, 1.0 + 0.5 * THICK + 1e-3]], [0.0])

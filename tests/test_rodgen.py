@@ -1,4 +1,4 @@
-"""dem2d.rodgen: non-crossing random rods, data files that LAMMPS reads back."""
+"""tools/rodgen.py: non-crossing random rods, data files that LAMMPS reads back."""
 
 import os
 import sys
@@ -11,7 +11,7 @@ for p in (ROOT, os.path.dirname(os.path.abspath(__file__))):
     if p not in sys.path:
         sys.path.insert(0, p)
 
-from dem2d import rodgen  # noqa: E402
+from tools import rodgen  # noqa: E402
 from lammps_ref import have_lmp, run_lmp, read_dump, read_thermo, dump_column  # noqa: E402
 
 needs_lmp = pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not available")

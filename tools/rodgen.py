@@ -512,7 +512,7 @@ def write_data(path, rods, velocities=None, omega=None, types=None,
         e1, e2 = rod_endpoints(x, theta, length)
     x = 0.5 * (e1 + e2)
     g = "%.17g"
-    lines = [title or "LAMMPS data file (atom_style line) written by dem2d.rodgen", ""]
+    lines = [title or "LAMMPS data file (atom_style line) written by tools/rodgen.py", ""]
     lines.append(f"{n} atoms")
     lines.append(f"{n} lines")
     lines.append(f"{ntypes} atom types")

@@ -17,10 +17,10 @@ owned rods.
 import numpy as np
 from mpi4py import MPI
 
-from .args import integer, number
-from .errors import DemError
-from .modify import Fix
-from .registry import register
+from ..args import integer, number
+from ..errors import DemError
+from ..modify import Fix
+from ..registry import register
 
 
 def parse_styles(sim, args, what, allow_set=True):
@@ -163,6 +163,7 @@ def _format_cuts(split):
     return " ".join(f"{v:.6g}" for v in split)
 
 
+@register("command", "balance")
 def balance_command(sim, args):
     """``balance thresh style args ...``"""
     sim.require_box("Balance")

@@ -6,7 +6,7 @@ the result does not depend on the number of ranks."""
 import numpy as np
 from mpi4py import MPI
 
-from .errors import DemError
+from ..errors import DemError
 
 
 def clear_ghosts(sim):
@@ -51,7 +51,7 @@ def add_points(sim, x, types, tags):
 
 def gather_rows(sim):
     """Exchange rows (with their columns) of every atom, on every rank, sorted by tag."""
-    from .atom_vec_line import FIELDS_EXCHANGE, layout
+    from ..atom_vec_line import FIELDS_EXCHANGE, layout
     atom = sim.atom
     rows = atom.avec.pack_exchange(np.arange(atom.nlocal))
     if sim.nprocs > 1:

@@ -23,9 +23,10 @@ dimension to non-periodic resets its image flags, as LAMMPS.
 
 import numpy as np
 
-from .args import number
-from .errors import DemError
+from ..args import number
+from ..errors import DemError
 from .lattice import spacing
+from ..registry import register
 
 DIM_STYLES = {"final": 2, "delta": 2, "scale": 1, "volume": 0}
 TILT_STYLES = {"final": 1, "delta": 1}
@@ -96,6 +97,7 @@ def _scaled(ops, xl):
     return out
 
 
+@register("command", "change_box")
 def change_box(sim, args):
     sim.require_box("Change_box")
     if len(args) < 2:

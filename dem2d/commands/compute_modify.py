@@ -6,9 +6,9 @@ dimension, so 2 in 2D); ``dynamic/dof`` recounts the
 group's rods at every evaluation instead of once a run.
 """
 
-from .args import Args
-from .errors import DemError
-from .registry import register
+from ..args import Args
+from ..errors import DemError
+from ..registry import register
 
 
 @register("command", "compute_modify")

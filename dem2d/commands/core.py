@@ -3,22 +3,10 @@
 Registered by LAMMPS keyword; the input reader looks them up by name.
 """
 
-from . import units as _units
-from .args import integer, number
-from .change_box import change_box
-from .create_box import create_box
-from .dump import dump_command, dump_modify, undump
-from .errors import DemError
-from .read_data import read_data
-from .region import region_command
-from .restart import read_restart, restart_command, write_restart_command
-from .write_data import write_data
-from .create_lines import create_lines
-from .create_polygons import create_polygons
-from .balance import balance_command
-from .registry import register
-from .update import run_command
-from .velocity import velocity_command
+from .. import units as _units
+from ..args import integer, number
+from ..errors import DemError
+from ..registry import register
 
 
 def _exactly(args, n, name):
@@ -26,6 +14,7 @@ def _exactly(args, n, name):
         raise DemError(f"Illegal {name} command: expected {n} argument(s)")
 
 
+@register("command", "units")
 def _units_cmd(sim, args):
     _exactly(args, 1, "units")
     if sim.domain.box_exist:
@@ -33,6 +22,7 @@ def _units_cmd(sim, args):
     _units.set_units(sim, args[0])
 
 
+@register("command", "dimension")
 def _dimension(sim, args):
     _exactly(args, 1, "dimension")
     if sim.domain.box_exist:
@@ -42,6 +32,7 @@ def _dimension(sim, args):
     sim.dimension = 2
 
 
+@register("command", "atom_style")
 def _atom_style(sim, args):
     if not args:
         raise DemError("Illegal atom_style command")
@@ -50,6 +41,7 @@ def _atom_style(sim, args):
     sim.atom.set_style(args[0])
 
 
+@register("command", "atom_modify")
 def _atom_modify(sim, args):
     """``atom_modify sort Nfreq binsize`` (map and first are accepted, no effect)."""
     if not args:
@@ -73,6 +65,7 @@ def _atom_modify(sim, args):
             raise DemError(f"Illegal atom_modify keyword {key}")
 
 
+@register("command", "pair_coeff")
 def _pair_coeff(sim, args):
     sim.require_box("Pair_coeff")
     if sim.force.pair is None:
@@ -80,24 +73,29 @@ def _pair_coeff(sim, args):
     sim.force.pair_coeff(args)
 
 
+@register("command", "fix")
 def _fix(sim, args):
     sim.modify.add_fix(args)
 
 
+@register("command", "unfix")
 def _unfix(sim, args):
     _exactly(args, 1, "unfix")
     sim.modify.delete_fix(args[0])
 
 
+@register("command", "compute")
 def _compute(sim, args):
     sim.modify.add_compute(args)
 
 
+@register("command", "uncompute")
 def _uncompute(sim, args):
     _exactly(args, 1, "uncompute")
     sim.modify.delete_compute(args[0])
 
 
+@register("command", "info")
 def _info(sim, args):
     atom = sim.atom
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
@@ -117,11 +115,13 @@ def _info(sim, args):
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
 
 
+@register("command", "thermo_style")
 def _thermo_style(sim, args):
     sim.require_box("Thermo_style")       # LAMMPS refuses it before the box too
     sim.output.thermo.set_style(args)
 
 
+@register("command", "timer")
 def _timer(sim, args):
     """``timer`` levels are accepted; dem2d always keeps the section timings."""
     for word in args:
@@ -129,48 +129,61 @@ def _timer(sim, args):
             raise DemError(f"Illegal timer keyword {word} (timeout is not supported)")
 
 
-TABLE = {
-    "units": _units_cmd,
-    "dimension": _dimension,
-    "atom_style": _atom_style,
-    "atom_modify": _atom_modify,
-    "boundary": lambda sim, a: sim.domain.set_boundary(a),
-    "region": region_command,
-    "create_box": create_box,
-    "read_data": read_data,
-    "group": lambda sim, a: sim.group.command(a),
-    "velocity": velocity_command,
-    "timestep": lambda sim, a: sim.update.set_timestep(a),
-    "reset_timestep": lambda sim, a: sim.update.reset_timestep(a),
-    "neighbor": lambda sim, a: sim.neighbor.set(a),
-    "neigh_modify": lambda sim, a: sim.neighbor.modify_params(a),
-    "comm_modify": lambda sim, a: sim.comm.modify_params(a),
-    "processors": lambda sim, a: sim.comm.set_processors(a),
-    "newton": lambda sim, a: sim.force.set_newton(a),
-    "pair_style": lambda sim, a: sim.force.set_pair_style(a),
-    "pair_coeff": _pair_coeff,
-    "fix": _fix,
-    "unfix": _unfix,
-    "compute": _compute,
-    "uncompute": _uncompute,
-    "thermo": lambda sim, a: sim.output.set_thermo_every(a),
-    "thermo_style": _thermo_style,
-    "thermo_modify": lambda sim, a: sim.output.thermo.modify(a),
-    "dump": dump_command,
-    "dump_modify": dump_modify,
-    "undump": undump,
-    "run": run_command,
-    "info": _info,
-    "timer": _timer,
-    "change_box": change_box,
-    "write_restart": write_restart_command,
-    "restart": restart_command,
-    "read_restart": read_restart,
-    "write_data": write_data,
-    "create_lines": create_lines,
-    "create_polygons": create_polygons,
-    "balance": balance_command,
-}
+@register("command", "boundary")
+def _boundary(sim, args):
+    sim.domain.set_boundary(args)
 
-for _name, _fn in TABLE.items():
-    register("command", _name)(_fn)
+
+@register("command", "group")
+def _group(sim, args):
+    sim.group.command(args)
+
+
+@register("command", "timestep")
+def _timestep(sim, args):
+    sim.update.set_timestep(args)
+
+
+@register("command", "reset_timestep")
+def _reset_timestep(sim, args):
+    sim.update.reset_timestep(args)
+
+
+@register("command", "neighbor")
+def _neighbor(sim, args):
+    sim.neighbor.set(args)
+
+
+@register("command", "neigh_modify")
+def _neigh_modify(sim, args):
+    sim.neighbor.modify_params(args)
+
+
+@register("command", "comm_modify")
+def _comm_modify(sim, args):
+    sim.comm.modify_params(args)
+
+
+@register("command", "processors")
+def _processors(sim, args):
+    sim.comm.set_processors(args)
+
+
+@register("command", "newton")
+def _newton(sim, args):
+    sim.force.set_newton(args)
+
+
+@register("command", "pair_style")
+def _pair_style(sim, args):
+    sim.force.set_pair_style(args)
+
+
+@register("command", "thermo")
+def _thermo(sim, args):
+    sim.output.set_thermo_every(args)
+
+
+@register("command", "thermo_modify")
+def _thermo_modify(sim, args):
+    sim.output.thermo.modify(args)

@@ -23,12 +23,12 @@ same atoms with the same IDs come out on any number of ranks.
 
 import numpy as np
 
-from .args import Args
+from ..args import Args
 from .build import add_points, clear_ghosts, max_tag
-from .errors import DemError
+from ..errors import DemError
 from .lattice import spacing
-from .random_park import RanPark
-from .registry import register
+from ..random_park import RanPark
+from ..registry import register
 
 EPSILON = 1.0e-6
 REFUSED = ("mol", "rotate", "subset", "ratio", "radscale", "meshmode")

@@ -1,7 +1,8 @@
 """``create_box N region-ID`` and the box setup shared with read_data."""
 
-from .args import integer
-from .errors import DemError
+from ..args import integer
+from ..errors import DemError
+from ..registry import register
 
 
 def setup_box(sim, ntypes, lo, hi, zlo=-0.5, zhi=0.5):
@@ -16,6 +17,7 @@ def setup_box(sim, ntypes, lo, hi, zlo=-0.5, zhi=0.5):
     sim.comm.set_proc_grid()
 
 
+@register("command", "create_box")
 def create_box(sim, args):
     if sim.domain.box_exist:
         raise DemError("Cannot create_box after simulation box is defined")

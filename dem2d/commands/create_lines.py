@@ -30,9 +30,10 @@ import os
 import numpy as np
 from mpi4py import MPI
 
-from .args import integer, number
-from .errors import DemError
-from .kernels import create_lines as kernel
+from ..args import integer, number
+from ..errors import DemError
+from ..kernels import placement as kernel
+from ..registry import register
 
 
 def parse(args):
@@ -90,6 +91,7 @@ def parse(args):
     return opts
 
 
+@register("command", "create_lines")
 def create_lines(sim, args):
     sim.require_box("Create_lines")
     opts = parse(args)
@@ -165,7 +167,7 @@ def _random(sim, opts, lo, hi, wrap):
     csize = span / nc
     head = np.full(int(nc[0] * nc[1]), -1, np.int64)
     nxt = np.full(total, -1, np.int64)
-    _insert_many(x, nold, head, nxt, lo, csize, nc)
+    kernel.insert_many(x, nold, head, nxt, lo, csize, nc)
     inside = ~wrap           # whole rods inside the region where it has edges
     nacc, tried = nold, 0
     limit = 200 * n + 100000
@@ -184,23 +186,6 @@ def _random(sim, opts, lo, hi, wrap):
                                   lo, hi, inside)
         tried += used
     return x[nold:], theta[nold:], length[nold:]
-
-
-def _insert_many(x, count, head, nxt, lo, csize, nc):
-    """Put rods 0..count-1 into the grid's linked lists."""
-    if not count:
-        return
-    ix = np.clip(np.floor((x[:count, 0] - lo[0]) / csize[0]).astype(np.int64), 0,
-                 nc[0] - 1)
-    iy = np.clip(np.floor((x[:count, 1] - lo[1]) / csize[1]).astype(np.int64), 0,
-                 nc[1] - 1)
-    cell = iy * nc[0] + ix
-    order = np.argsort(cell, kind="stable")
-    sc = cell[order]
-    same = sc[1:] == sc[:-1]
-    nxt[order[:-1]] = np.where(same, order[1:], -1)
-    nxt[order[-1]] = -1
-    head[sc[np.r_[True, ~same]]] = order[np.r_[True, ~same]]
 
 
 def _existing(sim):

@@ -21,11 +21,13 @@ existing ones.
 import numpy as np
 from mpi4py import MPI
 
-from . import polygons
-from .args import Args
-from .errors import DemError
+from .. import polygons
+from ..args import Args
+from ..errors import DemError
+from ..registry import register
 
 
+@register("command", "create_polygons")
 def create_polygons(sim, args):
     sim.require_box("Create_polygons")
     a = Args(args, "create_polygons")

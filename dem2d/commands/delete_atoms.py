@@ -14,10 +14,10 @@ is filled by the last atom).  ``random``, ``porosity``, ``variable`` and
 
 import numpy as np
 
-from .args import Args
+from ..args import Args
 from .build import clear_ghosts, refuse_renumber
-from .errors import DemError
-from .registry import register
+from ..errors import DemError
+from ..registry import register
 
 
 def _pairs(sim, x, cut):

@@ -17,12 +17,12 @@ import math
 
 import numpy as np
 
-from .args import Args
+from ..args import Args
 from .build import clear_ghosts, wrap_and_migrate
-from .errors import DemError
+from ..errors import DemError
 from .lattice import spacing
-from .random_park import RanPark
-from .registry import register
+from ..random_park import RanPark
+from ..registry import register
 
 
 @register("command", "displace_atoms")

@@ -14,9 +14,9 @@ these spacings (``spacing(sim)``); without a lattice command they are 1.
 
 import numpy as np
 
-from .args import Args
-from .errors import DemError
-from .registry import register
+from ..args import Args
+from ..errors import DemError
+from ..registry import register
 
 BASIS = {"sq": [(0.0, 0.0, 0.0)], "sq2": [(0.0, 0.0, 0.0), (0.5, 0.5, 0.0)],
          "hex": [(0.0, 0.0, 0.0), (0.5, 0.5, 0.0)], "custom": []}

@@ -9,7 +9,8 @@ import warnings
 
 import numpy as np
 
-from .errors import DemError
+from ..errors import DemError
+from ..registry import register
 
 HEADER_COUNTS = {"atoms": "natoms", "lines": "nlines", "atom types": "ntypes"}
 IGNORED_HEADER = ("bonds", "angles", "dihedrals", "impropers", "bond types",
@@ -247,6 +248,7 @@ def _check_ids(path, ids, lines, what):
                             "section of data file")
 
 
+@register("command", "read_data")
 def read_data(sim, args):
     """The read_data command (no keywords beyond the file name yet).
 

@@ -6,8 +6,9 @@ default; spacing 1 until a ``lattice`` command); EDGE and INF are not scaled.
 
 import numpy as np
 
-from .errors import DemError
+from ..errors import DemError
 from .lattice import spacing
+from ..registry import register
 
 
 class RegionBlock:
@@ -67,6 +68,7 @@ class RegionBlock:
         return inside if self.interior else ~inside
 
 
+@register("command", "region")
 def region_command(sim, args):
     if len(args) < 2:
         raise DemError("Illegal region command")

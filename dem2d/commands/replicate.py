@@ -12,10 +12,10 @@ LAMMPS's algorithm and is accepted; ``bond/periodic`` is refused by name.
 
 import numpy as np
 
-from .args import Args
+from ..args import Args
 from .build import gather_rows, replace_all
-from .errors import DemError
-from .registry import register
+from ..errors import DemError
+from ..registry import register
 
 
 @register("command", "replicate")

@@ -11,10 +11,10 @@ otherwise; dem2d gives the one-rank answer on every rank count.
 
 import numpy as np
 
-from .args import Args
+from ..args import Args
 from .build import clear_ghosts, refuse_renumber
-from .errors import DemError
-from .registry import register
+from ..errors import DemError
+from ..registry import register
 
 PERBIN = 10
 

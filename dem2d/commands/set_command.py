@@ -23,11 +23,11 @@ import math
 
 import numpy as np
 
-from .args import Args, integer, variable_name
+from ..args import Args, integer, variable_name
 from .build import clear_ghosts, wrap_and_migrate
-from .errors import DemError
-from .random_park import RanPark
-from .registry import register
+from ..errors import DemError
+from ..random_park import RanPark
+from ..registry import register
 
 REFUSED = ("diameter", "shape", "quat", "quat/random", "tri", "angmom", "charge",
            "dipole", "dipole/random", "type/ratio", "type/subset", "volume",

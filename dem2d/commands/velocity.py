@@ -20,14 +20,16 @@ scaled to T.  ``dist gaussian`` uses LAMMPS's Gaussian.  ``bias yes`` and
 
 import numpy as np
 
-from . import random_park
-from .args import Args, number
-from .errors import DemError
+from .. import random_park
+from ..args import Args, number
+from ..errors import DemError
 from .lattice import spacing
+from ..registry import register
 
 WARMUP = 100      # draws LAMMPS discards in loop local
 
 
+@register("command", "velocity")
 def velocity_command(sim, args):
     sim.require_box("Velocity")
     if len(args) < 2:

@@ -11,11 +11,13 @@ styles' coefficients are script commands; ``nocoeff`` is accepted).
 
 import numpy as np
 
-from .errors import DemError
-from .files import write_atomic
+from ..errors import DemError
+from ..files import write_atomic
+from ..registry import register
 
 
 
+@register("command", "write_data")
 def write_data(sim, args):
     sim.require_box("Write_data")
     if not args:

@@ -2,9 +2,10 @@
 
 from ..args import integer
 from ..errors import DemError
-from ..registry import lookup
+from ..registry import lookup, register
 
 
+@register("command", "dump")
 def dump_command(sim, args):
     if len(args) < 5:
         raise DemError("Illegal dump command: expected ID group style N file ...")
@@ -17,6 +18,7 @@ def dump_command(sim, args):
     sim.output.dumps[did] = cls(sim, did, group, every, args[4], args[5:])
 
 
+@register("command", "dump_modify")
 def dump_modify(sim, args):
     if len(args) < 3:
         raise DemError("Illegal dump_modify command")
@@ -26,6 +28,7 @@ def dump_modify(sim, args):
     dump.modify(args[1:])
 
 
+@register("command", "undump")
 def undump(sim, args):
     if len(args) != 1:
         raise DemError("Illegal undump command")

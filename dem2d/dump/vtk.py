@@ -26,7 +26,8 @@ import xml.sax.saxutils as xml
 import numpy as np
 
 from ..errors import DemError
-from ..files import pending, real_target, space_error, temporary_name, write_atomic
+from ..files import (pending, real_target, remove_quietly, space_error, temporary_name,
+                     write_atomic)
 from ..registry import register
 from .custom import DumpCustom
 

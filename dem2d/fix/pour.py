@@ -33,10 +33,9 @@ from mpi4py import MPI
 
 from ..args import integer, number
 from ..atom_vec_line import FIELDS_RESTART, layout
-from ..create_lines import _insert_many
 from ..errors import DemError
 from ..jit import register_warmup
-from ..kernels import pour as kernel
+from ..kernels import placement as kernel
 from ..modify import Fix
 from ..registry import register
 
@@ -312,7 +311,7 @@ class FixPour(Fix):
         grid = self._grid(total, max(float(lens.max()), float(length.max(initial=0.0))),
                           max(self.rad, float(radius.max(initial=0.0))))
         glo, csize, nc, wrap, prd, head, nxt = grid
-        _insert_many(x, m0, head, nxt, glo, csize, nc)
+        kernel.insert_many(x, m0, head, nxt, glo, csize, nc)
         dom = sim.domain
         clip = not (dom.periodicity[0] and self.lo[0] <= dom.boxlo[0]
                     and self.hi[0] >= dom.boxhi[0])
@@ -322,10 +321,10 @@ class FixPour(Fix):
         maxiter = nnew * self.maxattempt
         while k < nnew and tries < maxiter:
             pool = rng.random((min(maxiter - tries, max(4 * (nnew - k), 1024)), 2))
-            k, used, nnear = kernel.place(height, lens, k, pool, fixed, use_fixed,
-                                          self.rad, self.lo[0], self.hi[0], clip, x,
-                                          theta, length, radius, nnear, head, nxt, glo,
-                                          csize, nc, wrap, prd)
+            k, used, nnear = kernel.pour_place(height, lens, k, pool, fixed, use_fixed,
+                                               self.rad, self.lo[0], self.hi[0], clip, x,
+                                               theta, length, radius, nnear, head, nxt, glo,
+                                               csize, nc, wrap, prd)
             tries += used
         m = nnear - m0
         if m:
