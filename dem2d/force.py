@@ -134,6 +134,13 @@ class Pair:
         raise NotImplementedError
 
     # ---- optional capabilities (do-nothing defaults) ---------------------------
+    def write_restart_state(self) -> dict | None:
+        """State beyond the coefficients for a restart file, or None."""
+        return None
+
+    def read_restart_state(self, state: dict) -> None:
+        """Take back ``write_restart_state()``'s value (idempotent)."""
+
     def release(self) -> None:
         """Undo what the style set up elsewhere (internal fixes); called when replaced."""
 

@@ -73,6 +73,22 @@ class Fix:
     def vector(self) -> list[float]:
         raise DemError(f"Fix {self.id} does not compute a vector")
 
+    # ---- restart files (dem2d/restart.py describes the protocol)
+    def write_restart_state(self) -> dict | None:
+        """Global state for a restart file (LAMMPS's Fix::write_restart), or None."""
+        return None
+
+    def read_restart_state(self, state: dict) -> None:
+        """Take back ``write_restart_state()``'s value (idempotent)."""
+
+    def pack_restart(self) -> dict | None:
+        """Per-rod records with a ``tag`` column for a restart file, or None:
+        the fix's ``pack_exchange`` rows are written instead."""
+        return None
+
+    def unpack_restart(self, data: dict) -> None:
+        """Replace the per-rod state by ``pack_restart()`` records read back."""
+
 
 class Compute:
     """Base for computes: flags say what the compute gives (LAMMPS's names)."""

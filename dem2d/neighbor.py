@@ -44,6 +44,18 @@ class Neighbor:
         self.thetahold = np.zeros(0)
         self.boxhold = None
         self.force_next = False       # set by a tilt flip: rebuild next step
+        self.cutneighmax = -1.0       # known at init
+        self.rotation = False
+
+    def restart_settings(self) -> dict:
+        """What the lists were built with, for a restart file: an exact
+        continuation needs the same (with the newton and ghost settings)."""
+        sim = self.sim
+        return dict(skin=self.skin, style=self.style, delay=self.delay, every=self.every,
+                    check=bool(self.dist_check), once=bool(self.once),
+                    cutneighmax=float(self.cutneighmax), rotation=bool(self.rotation),
+                    newton=bool(sim.force.newton_pair), vel=bool(sim.comm.ghost_velocity),
+                    cutghost=float(sim.comm.cutghost))
 
     # ---- commands --------------------------------------------------------
     def set(self, args):

@@ -77,8 +77,12 @@ INT_FIELDS = {"tag": np.int64, "type": np.int32, "mask": np.int32,
 TAG_TOKEN, TAG_ROWS = 7301, 7302
 
 
+PAUSE = 0.0          # seconds between chunks: tests slow the writer down to kill it
+
+
 def _chunk_rows():
-    return max(int(os.environ.get("DEM2D_RESTART_CHUNK", CHUNK_ROWS)), 1)
+    """Rows per message and per read (module attributes, so tests can shrink them)."""
+    return max(int(CHUNK_ROWS), 1)
 
 
 # ---- JSON with numpy arrays (fix and RNG states) ------------------------------
@@ -160,8 +164,9 @@ def _extra_tables(sim):
     n = atom.nlocal
     tables = []
     for fix in atom.extra:
-        if hasattr(fix, "pack_restart"):
-            data = {k: np.asarray(v) for k, v in fix.pack_restart().items()}
+        records = fix.pack_restart()
+        if records is not None:
+            data = {k: np.asarray(v) for k, v in records.items()}
             if "tag" not in data:
                 raise DemError(f"Fix {fix.id}: pack_restart() must give a tag column")
             tables.append((fix, "records", data))
@@ -223,15 +228,16 @@ def _header(sim, fh, counts, neighbor_state, rotation):
     if neighbor_state:
         g.attrs["ago"] = nb.ago
         g.attrs["lastcall"] = nb.lastcall
-        g.attrs["settings"] = _json_attr(neighbor_settings(sim))
+        g.attrs["settings"] = _json_attr(nb.restart_settings())
     fixes = fh.require_group("fixes")
     for fid, fix in sim.modify.fixes.items():
-        if hasattr(fix, "write_restart_state"):
-            ds = fixes.create_dataset(fid, data=dumps_state(fix.write_restart_state()))
-            ds.attrs["style"] = getattr(fix, "style", "")
-    pair = force.pair
-    if pair is not None and hasattr(pair, "write_restart_state"):
-        fh.create_dataset("pair_state", data=dumps_state(pair.write_restart_state()))
+        state = fix.write_restart_state()
+        if state is not None:
+            ds = fixes.create_dataset(fid, data=dumps_state(state))
+            ds.attrs["style"] = fix.style
+    state = None if force.pair is None else force.pair.write_restart_state()
+    if state is not None:
+        fh.create_dataset("pair_state", data=dumps_state(state))
 
 
 def pair_signature(sim):
@@ -240,16 +246,6 @@ def pair_signature(sim):
     if force.pair is not None:
         style = [force.pair_style] + list(force.pair_args)
     return style, [list(c) for c in force.pair_coeffs]
-
-
-def neighbor_settings(sim):
-    nb, comm = sim.neighbor, sim.comm
-    return dict(skin=nb.skin, style=nb.style, delay=nb.delay, every=nb.every,
-                check=bool(nb.dist_check), once=bool(nb.once),
-                cutneighmax=float(getattr(nb, "cutneighmax", -1.0)),
-                rotation=bool(getattr(nb, "rotation", False)),
-                newton=bool(sim.force.newton_pair), vel=bool(comm.ghost_velocity),
-                cutghost=float(comm.cutghost))
 
 
 class _Table:
@@ -278,7 +274,7 @@ def write_restart(sim, path):
     neighbor_state = bool(world.allreduce(
         int(len(nb.xhold) == n and nb.ncalls > 0 and nb.ago >= 0), op=MPI.MIN))
     rotation = neighbor_state and bool(world.allreduce(
-        int(bool(getattr(nb, "rotation", False)) and len(nb.thetahold) == n),
+        int(nb.rotation and len(nb.thetahold) == n),
         op=MPI.MIN))
     schema = Schema(neighbor_state, rotation)
     tables = [_Table(counts, [(name, np.dtype(dt).str, ()) if isinstance(col, int)
@@ -300,9 +296,9 @@ def write_restart(sim, path):
         tables.append(_Table(world.allgather(k), specs,
                              lambda a, b, d=data, p=prefix: {
                                  f"{p}/{key}": v[a:b] for key, v in d.items()}))
-        extra_attrs.append((prefix, getattr(fix, "style", ""), kind))
+        extra_attrs.append((prefix, fix.style, kind))
     chunk = _chunk_rows()
-    pause = float(os.environ.get("DEM2D_RESTART_SLEEP", "0") or 0)
+    pause = PAUSE
     fh, err, tmp, real = None, None, None, None
     if me == 0:
         try:
@@ -679,7 +675,7 @@ def read_restart(sim, args):
         sim.force.set_pair_style(style)
         for coeff in head["pair_coeffs"]:
             sim.force.pair_coeff(coeff)
-        if head["pair_state"] is not None and hasattr(sim.force.pair, "read_restart_state"):
+        if head["pair_state"] is not None:
             sim.force.pair.read_restart_state(head["pair_state"])
     sim.restart_pending = RestartPending(sim, head, local, exact)
 
@@ -771,10 +767,10 @@ class RestartPending:
     # ---- fixes defined after read_restart
     def restore_fix(self, fix):
         entry = self.fix_states.get(fix.id)
-        if entry is None or not hasattr(fix, "read_restart_state"):
+        if entry is None:
             return
         style, state = entry
-        if style == getattr(fix, "style", None):
+        if style == fix.style:
             fix.read_restart_state(state)
 
     def _apply_extras(self, warn):
@@ -783,7 +779,7 @@ class RestartPending:
         used = set()
         for fix in atom.extra:
             entry = self.extras.get(fix.id)
-            if entry is None or entry[0] != getattr(fix, "style", None):
+            if entry is None or entry[0] != fix.style:
                 continue
             style, kind, data = entry
             used.add(fix.id)
@@ -827,7 +823,7 @@ class RestartPending:
         nbh = self.head["neighbor"]
         ok = (self.exact and self.xhold is not None and bool(nbh.get("valid"))
               and self.same_force_field()
-              and nbh.get("settings") == neighbor_settings(sim)
+              and nbh.get("settings") == nb.restart_settings()
               and n == len(self.tag) and np.array_equal(atom.tag[:n], self.tag)
               and np.array_equal(sim.domain.boxlo, self.head["boxlo"])
               and np.array_equal(sim.domain.boxhi, self.head["boxhi"])
@@ -861,6 +857,5 @@ class RestartPending:
         for fix in sim.modify.fixes.values():
             self.restore_fix(fix)
         pair = sim.force.pair
-        if pair is not None and self.head["pair_state"] is not None and \
-                hasattr(pair, "read_restart_state"):
+        if pair is not None and self.head["pair_state"] is not None:
             pair.read_restart_state(self.head["pair_state"])

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 from lammps_ref import mpirun_path
 from scenes import ROOT
+from slow_restart import slow_restart_cmd
 from test_errors import GOOD_DATA, HEAD, PAIR, READ, check_one_error, data_with
 from test_runtime_faults import two_rods
 
@@ -431,12 +432,9 @@ def test_signal_during_restart_write(tmp_path, sig, nprocs):
     (tmp_path / "data.rods").write_text(GOOD_DATA)
     (tmp_path / "r.h5").write_text("previous")
     (tmp_path / "in.bad").write_text(PAIR + RUN + "run 1\nwrite_restart r.h5\n")
-    env = dict(os.environ, PYTHONPATH=ROOT, DEM2D_RESTART_CHUNK="1",
-               DEM2D_RESTART_SLEEP="0.3")
+    env = dict(os.environ, PYTHONPATH=ROOT)
     env.pop("DEM2D_DEBUG", None)
-    cmd = [sys.executable, "-m", "dem2d", "in.bad", "-log", "none"]
-    if nprocs > 1:
-        cmd = [mpirun_path(), "-np", str(nprocs)] + cmd
+    cmd = slow_restart_cmd(1, 0.3, nprocs) + ["in.bad", "-log", "none"]
     proc = subprocess.Popen(cmd, cwd=tmp_path, env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 120

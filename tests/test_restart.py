@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from lammps_ref import mpirun_path, read_dump
-from scenes import ROOT, dem2d_cmd, jittered_rods, run_dem2d, write_scene
+from scenes import ROOT, jittered_rods, run_dem2d, write_scene
+from slow_restart import slow_restart_cmd
 
 pytestmark = pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
 
@@ -185,9 +186,9 @@ def test_killed_writer_leaves_previous_file(tmp_path):
     run_dem2d(head + "run 10\nwrite_restart r.h5\n", str(tmp_path))
     before = (tmp_path / "r.h5").read_bytes()
     (tmp_path / "in.slow").write_text(head + "run 20\nwrite_restart r.h5\n")
-    env = dict(os.environ, PYTHONPATH=ROOT, DEM2D_RESTART_CHUNK="50",
-               DEM2D_RESTART_SLEEP="0.5")
-    proc = subprocess.Popen(dem2d_cmd(2) + ["in.slow", "-log", "none"], cwd=tmp_path,
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    proc = subprocess.Popen(slow_restart_cmd(50, 0.5, nprocs=2) + ["in.slow", "-log", "none"],
+                            cwd=tmp_path,
                             env=env, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
     try:
