@@ -9,6 +9,8 @@ triclinic box into subdomains.  ``fix deform`` changes the box through
 wrapped across a periodic boundary when ``deform_vremap`` is set.
 """
 
+import json
+
 import numpy as np
 
 from .errors import DemError
@@ -31,6 +33,21 @@ class Domain:
         self.h_ratelo = np.zeros(2)
         self.deform_vremap = False
         self.deform_groupbit = 0
+
+    # ---- restart files -----------------------------------------------------
+    def restart_attrs(self) -> dict:
+        """The box and boundary for a restart file's header."""
+        return dict(boxlo=self.boxlo, boxhi=self.boxhi, triclinic=int(self.triclinic),
+                    xy=float(self.xy), zlo=self.zlo, zhi=self.zhi,
+                    boundary=json.dumps(self.boundary))
+
+    def read_restart_attrs(self, head: dict) -> None:
+        """Boundary and tilt from a restart header (boundary already parsed);
+        the box itself is set by create_box's setup, as for read_data."""
+        self.set_boundary(["".join(b) for b in head["boundary"]])
+        if int(head.get("triclinic", 0)):
+            self.triclinic = True
+            self.set_tilt(float(head.get("xy", 0.0)))
 
     # ---- commands --------------------------------------------------------
     def set_boundary(self, args):

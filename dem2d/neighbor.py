@@ -57,6 +57,14 @@ class Neighbor:
                     newton=bool(sim.force.newton_pair), vel=bool(sim.comm.ghost_velocity),
                     cutghost=float(sim.comm.cutghost))
 
+    def restore_build(self, ago: int, lastcall: int, thetahold) -> None:
+        """After rebuilding the lists from a restart's positions at the writer's
+        last build: the writer's build counters and rod angles at that build."""
+        self.ago = ago
+        self.lastcall = lastcall
+        if thetahold is not None:
+            self.thetahold = thetahold.copy()
+
     # ---- commands --------------------------------------------------------
     def set(self, args):
         if len(args) != 2:

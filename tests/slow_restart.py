@@ -8,7 +8,7 @@ import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-from dem2d import restart  # noqa: E402
+from dem2d.restart import format as restart_format  # noqa: E402
 from dem2d.cli import entry  # noqa: E402
 
 
@@ -22,7 +22,7 @@ def slow_restart_cmd(rows, seconds, nprocs=1):
 
 
 if __name__ == "__main__":
-    restart.CHUNK_ROWS = int(sys.argv[1])
-    restart.PAUSE = float(sys.argv[2])
+    restart_format.CHUNK_ROWS = int(sys.argv[1])
+    restart_format.PAUSE = float(sys.argv[2])
     del sys.argv[1:3]
     entry()
