@@ -102,8 +102,13 @@ class GranModel:
     @property
     def coef(self):
         import numpy as np
-        return np.array([self.kn, self.kt, self.gamman, self.gammat, self.xmu,
-                         1.0 if self.limit_damping else 0.0, self.zeta, self.ratio])
+        from .kernels import gran_contact as g
+        c = np.zeros(g.NCOEF)
+        c[g.KN], c[g.KT], c[g.GAMMAN], c[g.GAMMAT], c[g.XMU] = \
+            self.kn, self.kt, self.gamman, self.gammat, self.xmu
+        c[g.LIMIT_DAMPING] = 1.0 if self.limit_damping else 0.0
+        c[g.ZETA], c[g.RATIO] = self.zeta, self.ratio
+        return c
 
     def contact_time(self, meff, reff, rsum):
         """Duration of a binary normal collision of effective mass ``meff``.

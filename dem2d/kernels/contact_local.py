@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .gran_contact import dissipative, elastic
+from .gran_contact import KN, XMU, ZETA, dissipative, elastic
 from .line_gran import (DEEP, _crossing, _ends, collision_stiffness, contact_motion,
                         pair_constants, term_weight, vertex_segment, vertex_vertex)
 
@@ -37,8 +37,8 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
     image j (the one nearest rod 1); n points from rod 2 to rod 1 and every
     force is the force on rod 1.
     """
-    kn = coef[0]
-    xmu = coef[4]
+    kn = coef[KN]
+    xmu = coef[XMU]
     dashpot = coef.copy()
     dashpot[4] = np.inf          # no Coulomb cap
     a = np.empty((2, 2))
@@ -88,7 +88,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     fyp += fy
             ksum = 0.0
             mcol = meff
-            if coef[6] != 0.0 and not crossed:
+            if coef[ZETA] != 0.0 and not crossed:
                 ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
                                                  sqrt_reff, ri, mi, rmass[j],
                                                  ends[i, 4], ends[j, 4], xi, yi, xj, yj)

@@ -13,6 +13,9 @@ import math
 from numba import njit
 
 HERTZ = 2
+# slots of a model's coef array (GranModel.coef in dem2d/granular.py)
+KN, KT, GAMMAN, GAMMAT, XMU, LIMIT_DAMPING, ZETA, RATIO = range(8)
+NCOEF = 8
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -43,23 +46,23 @@ def dissipative(fel, poly, nx, ny, vrx, vry, meff, mrest, coef, history, sx, sy,
     normal damping force (along n), the tangential force, and the updated
     displacement (unchanged unless ``update``).
     """
-    kt = coef[1]
-    gamman = coef[2]
-    gammat = coef[3]
-    xmu = coef[4]
-    zeta = coef[6]
+    kt = coef[KT]
+    gamman = coef[GAMMAN]
+    gammat = coef[GAMMAT]
+    xmu = coef[XMU]
+    zeta = coef[ZETA]
     vn = vrx * nx + vry * ny
     # gt: tangential damping per unit Hertz factor (force = poly gt v_t)
     if zeta != 0.0:
         # restitution input: F_el/delta = Kn poly for both laws
-        etan = zeta * math.sqrt(coef[0] * mrest * poly)
+        etan = zeta * math.sqrt(coef[KN] * mrest * poly)
         fdamp = -etan * vn
-        gt = gammat * meff + coef[7] * etan / poly
+        gt = gammat * meff + coef[RATIO] * etan / poly
     else:
         fdamp = -gamman * meff * vn * poly
         gt = gammat * meff
     fn = fel + fdamp
-    if coef[5] != 0.0 and fn < 0.0:      # limit_damping: never attractive
+    if coef[LIMIT_DAMPING] != 0.0 and fn < 0.0:      # limit_damping: never attractive
         fdamp = -fel
         fn = 0.0
     fmax = xmu * abs(fn)

@@ -28,10 +28,14 @@ import math
 import numpy as np
 from numba import njit
 
-from .gran_contact import dissipative, elastic
+from .gran_contact import KN, ZETA, dissipative, elastic
 from .restitution import approach_mass, inv_inertia
 from .sweep import DEEP, passed_through, step_motion
 from .tally import apply_pair, tally_energy_virial
+
+# slots of the pair kernel's out array after energy and virial (out[0:4], tally.py)
+OUT_NOVERLAP, OUT_MAXOVER = 4, 5
+NOUT = 6
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -182,7 +186,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
     flags[1:3] = the tags of the first one (its forces are skipped; the
     caller stops the run).
     """
-    kn = coef[0]
+    kn = coef[KN]
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
@@ -245,7 +249,7 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             # restitution input: the pair's collision stiffness and mass
             ksum = 0.0
             mcol = meff
-            if coef[6] != 0.0 and not crossed:
+            if coef[ZETA] != 0.0 and not crossed:
                 ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
                                                  sqrt_reff, ri, mi, rmass[j], hi, hj,
                                                  xi, yi, xj, yj)
@@ -312,6 +316,6 @@ def compute(x, v, omega, f, torque, ends, atype, rmass, tag,
             scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, tqj, newton, nlocal)
             if eflag:
                 tally_energy_virial(out, scale, epair, dxc, dyc, fxp, fyp)
-    out[4] = noverlap
-    out[5] = maxover
+    out[OUT_NOVERLAP] = noverlap
+    out[OUT_MAXOVER] = maxover
     flags[0] = ncross

@@ -18,7 +18,7 @@ import math
 
 from numba import njit
 
-from .gran_contact import dissipative, elastic
+from .gran_contact import KN, ZETA, dissipative, elastic
 from .restitution import approach_mass, inv_inertia
 
 
@@ -59,7 +59,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
     Returns (elastic energy, index of the first rod whose end disc centre is
     past the wall plane, or -1): such a rod is going through the wall.
     """
-    kn = coef[0]
+    kn = coef[KN]
     for k in range(4):
         fw[k] = 0.0
     energy = 0.0
@@ -93,7 +93,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
             # restitution input: the rod's collision stiffness and mass on this wall
             ksum = 0.0
             mcol = rmass[i]
-            if coef[6] != 0.0:
+            if coef[ZETA] != 0.0:
                 ksum, mcol = wall_collision(x, i, c, s, r, dim, sign, walls[w], model,
                                             kn, sqrt_reff, rmass[i], h, nx, ny)
             for end in range(2):

@@ -45,7 +45,7 @@ class PairLineGran(Pair):
         self.store = FixContactHistory.install(sim) if self.history else None
         if not self.history:
             FixContactHistory.uninstall(sim)
-        self.out = np.zeros(6)
+        self.out = np.zeros(kernel.NOUT)
         self.flags = np.zeros(3, np.int64)
         self.empty_disp = np.zeros((0, 2))
         self.empty_act = np.zeros(0, np.int8)
@@ -156,8 +156,8 @@ class PairLineGran(Pair):
         overlaps in a data file or a created scene show up here)."""
         from mpi4py import MPI
         sim = self.sim
-        n = int(sim.world.allreduce(int(self.out[4])))
-        worst = float(sim.world.allreduce(float(self.out[5]), op=MPI.MAX))
+        n = int(sim.world.allreduce(int(self.out[kernel.OUT_NOVERLAP])))
+        worst = float(sim.world.allreduce(float(self.out[kernel.OUT_MAXOVER]), op=MPI.MAX))
         sim.message(f"  pair line/gran: {n} overlapping contacts at setup, largest "
                     f"overlap {100 * worst:.3g}% of the contact distance")
         if worst > 0.1:
