@@ -453,6 +453,7 @@ class FixRigid(Fix):
         self.setupflag = True
         self.restored = not self.state_read     # later calls: same state, no skip
         self.state_read = True
+        self.refresh_local()            # the owned rods' body index (dof_remove needs it)
 
     # ---- output -----------------------------------------------------------------------
     def scalar(self):
