@@ -266,7 +266,7 @@ class AtomVecLine:
 
     def pack_restart(self, idx):
         """Restart rows of owned atoms ``idx`` (FIELDS_RESTART columns).  Per-atom
-        state of ``atom.extra`` fixes is written by dem2d/restart.py as tables
+        state of ``atom.extra`` fixes is written by dem2d/restart/ as tables
         keyed by tag (the fixes' own ``pack_restart()``)."""
         return self._pack(FIELDS_RESTART, idx)
 

@@ -26,7 +26,7 @@ class Domain:
         self.boxhi = np.ones(2)
         self.zlo, self.zhi = -0.5, 0.5
         self.regions = {}
-        self.lattice = None             # dem2d/lattice.py; None is 'none 1.0'
+        self.lattice = None             # dem2d/commands/lattice.py; None is 'none 1.0'
         self.xy = 0.0
         self.triclinic = False
         self.h_rate = np.zeros(3)       # dLx/dt, dLy/dt, dxy/dt

@@ -73,7 +73,7 @@ class Fix:
     def vector(self) -> list[float]:
         raise DemError(f"Fix {self.id} does not compute a vector")
 
-    # ---- restart files (dem2d/restart.py describes the protocol)
+    # ---- restart files (dem2d/restart/__init__.py describes the protocol)
     def write_restart_state(self) -> dict | None:
         """Global state for a restart file (LAMMPS's Fix::write_restart), or None."""
         return None

@@ -266,7 +266,7 @@ class Output:
         self.sim = sim
         self.thermo = Thermo(sim)
         self.dumps = {}
-        self.restart = None        # `restart N FILE...` schedule (dem2d/restart.py)
+        self.restart = None        # `restart N FILE...` schedule (dem2d/restart/writer.py)
         from .progress import Progress
         self.progress = Progress(sim)
         self.defaults_made = False

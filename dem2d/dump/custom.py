@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import DemError
 from ..files import write_atomic
 from ..registry import register
+from .base import Dump
 
 INT_FIELDS = ("id", "type", "mol", "ix", "iy", "iz")
 ATOM_FIELDS = ("id", "type", "mol", "mass", "radius", "x", "y", "z", "xu", "yu",
@@ -29,28 +30,21 @@ ATOM_FIELDS = ("id", "type", "mol", "mass", "radius", "x", "y", "z", "xu", "yu",
 
 
 @register("dump", "custom")
-class DumpCustom:
+class DumpCustom(Dump):
     def __init__(self, sim, did, group, every, filename, fields):
         if not fields:
             raise DemError("Illegal dump custom command: no fields")
         for f in fields:
             if f not in ATOM_FIELDS and f[:2] not in ("c_", "v_"):
                 raise DemError(f"Invalid attribute {f} in dump custom command")
-        self.sim = sim
-        self.id = did
-        self.group = group
-        self.groupbit = sim.group.bitmask(group)
-        self.every = every
-        self.filename = filename
+        super().__init__(sim, did, group, every, filename)
         self.fields = list(fields)
         self.sort = False
         self.format_float = "%g"
         self.format_int = "%d"
         self.format_line = None
-        self.first = False
         self.append = False
         self.fh = None
-        self.last_step = None
         self.multifile = "*" in filename
 
     def modify(self, args):
@@ -95,16 +89,6 @@ class DumpCustom:
             i += 2
 
     # ---- schedule ----------------------------------------------------------
-    def setup(self):
-        pass
-
-    def due(self, step):
-        if step == self.last_step:
-            return False
-        if self.first and self.last_step is None:
-            return True
-        return step % self.every == 0
-
     # ---- values --------------------------------------------------------------
     def columns(self):
         """Per-atom values of owned group members, one column per field."""
