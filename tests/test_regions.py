@@ -12,7 +12,7 @@ from gran_scenes import Scene, rods_data
 from lammps_ref import have_lmp, run_lmp
 from scenes import jittered_rods, run_dem2d
 
-from dem2d import rodgen
+from tools import rodgen
 from dem2d.errors import DemError
 
 pytestmark = pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")

@@ -445,7 +445,7 @@ class FixRigid(Fix):
         self.setupflag = True
         self.restored = not self.state_read     # later calls: same state, no skip
         self.state_read = True
-        self.refresh_local()            # computes may count dof before the run's init
+        self.refresh_local()            # the owned rods' body index (dof_remove needs it)
 
     # ---- output -----------------------------------------------------------------------
     def scalar(self):

@@ -14,6 +14,9 @@ import math
 from numba import njit
 
 HERTZ = 2
+# slots of a model's coef array (GranModel.coef in dem2d/granular.py)
+KN, KT, GAMMAN, GAMMAT, XMU, LIMIT_DAMPING, ZETA, RATIO, MIDSTEP_GROWTH = range(9)
+NCOEF = 9
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -46,23 +49,23 @@ def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, histor
     normal damping force (along n), the tangential force, and the updated
     displacement (unchanged unless ``update``).
     """
-    kt = coef[1]
-    gamman = coef[2]
-    gammat = coef[3]
-    xmu = coef[4]
-    zeta = coef[6]
+    kt = coef[KT]
+    gamman = coef[GAMMAN]
+    gammat = coef[GAMMAT]
+    xmu = coef[XMU]
+    zeta = coef[ZETA]
     vn = vrx * nx + vry * ny
     # gt: tangential damping per unit Hertz factor (force = poly gt v_t)
     if zeta != 0.0:
         # restitution input: F_el/delta = Kn poly for both laws
-        etan = zeta * math.sqrt(coef[0] * mrest * poly)
+        etan = zeta * math.sqrt(coef[KN] * mrest * poly)
         fdamp = -etan * vn
-        gt = gammat * meff + coef[7] * etan / poly
+        gt = gammat * meff + coef[RATIO] * etan / poly
     else:
         fdamp = -gamman * meff * vn * poly
         gt = gammat * meff
     fn = fel + fdamp
-    if coef[5] != 0.0 and fn < 0.0:      # limit_damping: never attractive
+    if coef[LIMIT_DAMPING] != 0.0 and fn < 0.0:      # limit_damping: never attractive
         fdamp = -fel
         fn = 0.0
     fmax = xmu * abs(fn)
@@ -93,12 +96,12 @@ def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, histor
     root = math.sqrt(poly)
     if update:
         vhn = vhx * nx + vhy * ny
-        # the increment is sqrt(poly) v_t dt at mid-step: coef[8] (Hertz
+        # the increment is sqrt(poly) v_t dt at mid-step: coef[MIDSTEP_GROWTH] (Hertz
         # with dissipation predicted) takes the overlap there, delta + vn dt/2
         # (fel = Kn delta poly), not the end-of-step one (first order)
         grow = root
-        if coef[8] != 0.0:
-            mid = 1.0 + 0.5 * dt * vhn * coef[0] * poly / fel
+        if coef[MIDSTEP_GROWTH] != 0.0:
+            mid = 1.0 + 0.5 * dt * vhn * coef[KN] * poly / fel
             grow = root * math.sqrt(math.sqrt(mid)) if mid > 0.0 else 0.0
         rx += grow * (vhx - vhn * nx) * dt
         ry += grow * (vhy - vhn * ny) * dt

@@ -36,7 +36,7 @@ import math
 
 from numba import njit
 
-from .gran_contact import dissipative, elastic
+from .gran_contact import KN, dissipative, elastic
 
 HALFPLANE, CIRCLE_IN, CIRCLE_OUT, EDGE, CORNER = 0, 1, 2, 3, 4
 
@@ -93,7 +93,7 @@ def _touch(i, ex, ey, nx, ny, delta, wel, wdis, terms, t, x, v, omega, f, torque
     """One contact of rod i at its point e (normal n from the wall to the rod,
     overlap delta > 0), elastic force times wel, damping and friction times
     wdis; returns the elastic energy times wel."""
-    phi, fel, poly = elastic(delta, model, coef[0], sqrt_reff)
+    phi, fel, poly = elastic(delta, model, coef[KN], sqrt_reff)
     cx = ex - nx * (r - 0.5 * delta)
     cy = ey - ny * (r - 0.5 * delta)
     fx = wel * fel * nx
@@ -137,7 +137,7 @@ def compute(x, v, omega, f, torque, line, blen, btheta, atype, rmass, mask,
     Returns (elastic energy, index of the first rod with an end disc centre
     (or side point) past the surface, or -1).
     """
-    kn = coef[0]
+    kn = coef[KN]
     fw[0] = 0.0
     fw[1] = 0.0
     fw[2] = 0.0

@@ -6,9 +6,10 @@ default; spacing 1 until a ``lattice`` command); EDGE and INF are not scaled.
 
 import numpy as np
 
-from .errors import DemError
+from ..errors import DemError
 from .lattice import spacing
-from .region_shapes import make_region
+from ..region_shapes import make_region
+from ..registry import register
 
 DYNAMIC = {"move", "rotate", "open"}      # a block with these is region_shapes'
 
@@ -70,6 +71,7 @@ class RegionBlock:
         return inside if self.interior else ~inside
 
 
+@register("command", "region")
 def region_command(sim, args):
     if len(args) < 2:
         raise DemError("Illegal region command")

@@ -4,9 +4,9 @@ Styles that take options implement ``modify_params(args)`` (consuming one
 keyword and its value from the Args cursor); any other style refuses them.
 """
 
-from .args import Args
-from .errors import DemError
-from .registry import register
+from ..args import Args
+from ..errors import DemError
+from ..registry import register
 
 
 @register("command", "pair_modify")

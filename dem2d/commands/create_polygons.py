@@ -22,12 +22,14 @@ existing ones.
 import numpy as np
 from mpi4py import MPI
 
-from . import polygons
-from .args import Args
-from .errors import DemError
-from .files import read_text_shared
+from .. import polygons
+from ..args import Args
+from ..errors import DemError
+from ..files import read_text_shared
+from ..registry import register
 
 
+@register("command", "create_polygons")
 def create_polygons(sim, args):
     sim.require_box("Create_polygons")
     a = Args(args, "create_polygons")
