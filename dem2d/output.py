@@ -242,12 +242,16 @@ class Thermo:
             sim.flush()
 
     def check_lost(self):
-        """LAMMPS's Thermo::lost_check (collective): error, or warn once and
-        take the new count, or ignore (writers take the count they find)."""
+        """LAMMPS's Thermo::lost_check (collective): error, or warn once, or
+        ignore; unless it is an error the count becomes the current one (as
+        LAMMPS's thermo sets natoms from it whatever the lost setting)."""
         sim = self.sim
         before = sim.atom.natoms
         now = sim.atom.count_owned()
-        if now == before or self.lost == "ignore":
+        if now == before:
+            return
+        if self.lost == "ignore":
+            sim.atom.natoms = now
             return
         step = sim.update.ntimestep
         if self.lost == "error":
