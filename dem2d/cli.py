@@ -192,13 +192,18 @@ def _main(argv):
         world = MPI.COMM_WORLD
         opts = parse_args(argv)
         from . import styles  # noqa: F401  (registers every style)
-        from .input import STDIN
+        from .input import STDIN, read_stdin
         from .simulation import Simulation
         script = opts["script"]
         extra_vars = []
         data = None
-        if script == "-" or (script is None and argv):
-            script = STDIN              # as lmp: the script comes on standard input
+        if script == "-":
+            script = STDIN
+        elif script is None and opts["vars"]:
+            # as lmp: -var values run to the next option, then the script comes
+            # on standard input; an empty one (e.g. /dev/null) means the default scene
+            data = read_stdin(world)
+            script = STDIN if data.strip() else None
         elif script is None:
             data = _stdin_script(world)
             script = STDIN if data is not None else None

@@ -80,7 +80,10 @@ def test_help_lists_styles_and_examples(work):
     assert proc.returncode == 0
     listed = set(proc.stdout.split())
     for kind in ("command", "pair", "fix", "compute", "dump"):
-        missing = set(registry.known(kind)) - listed
+        # dem2d's own (in-process tests may register commands of their own)
+        ours = {n for n in registry.known(kind)
+                if registry.lookup(kind, n).__module__.startswith("dem2d.")}
+        missing = ours - listed
         assert not missing, f"{kind} styles missing from -h: {missing}"
     assert {"include", "jump", "print", "variable"} <= listed
     folder = re.search(r"^Example scripts: (.+)$", proc.stdout, re.MULTILINE).group(1)
