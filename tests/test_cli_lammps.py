@@ -27,6 +27,7 @@ boundary p p p
 read_data data.rods
 pair_style line/lj 7.5
 pair_coeff * * 1.0 1.0 1.0 1.0 2.5
+neigh_modify delay 0 every 1 check no
 fix 1 all nve/line
 timestep 0.002
 thermo 20
@@ -123,7 +124,10 @@ def test_summary_cpu_use_and_total_wall_time_as_lammps(work):
 @needs_lmp
 def test_ctrl_c_exits_130_with_complete_output(work):
     """SIGINT mid-run: status 130, one ERROR line, and the dump holds whole
-    frames only, each equal to LAMMPS's frame of that step; no temporary files."""
+    frames only, each equal to LAMMPS's frame of that step; no temporary files.
+    (Both codes reneighbor every step, so a rod crossing the periodic boundary
+    is wrapped at the same step: dem2d's skin check also counts rod rotation
+    and rebuilds at other steps than LAMMPS's.)"""
     with open(work / "in.long", "w") as fh:
         fh.write(SCRIPT.format(dump="long.dem", steps=1000000))
     proc = subprocess.Popen(dem2d_cmd(1) + ["in.long", "-log", "log.long"], cwd=work,
