@@ -256,7 +256,9 @@ def test_full_disk_is_one_error_line_and_keeps_the_complete_frames(tmp_path):
                 assert frame.configuration.step == k and frame.particles.N == 110
                 assert frame.particles.position.shape == (110, 3)
     finally:
-        subprocess.run(["umount", str(disk)], check=True)
+        # lazy: the mount can still read as busy for a moment after the run's
+        # process has exited
+        subprocess.run(["umount", "-l", str(disk)], check=True)
 
 
 def test_centres_on_a_face_stay_inside_the_float32_box():

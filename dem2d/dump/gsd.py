@@ -164,12 +164,34 @@ class DumpGSD(DumpCustom):
             try:
                 traj.close()
             except (OSError, RuntimeError):
-                pass
+                _close_leaked(traj, self.filename)
 
     def close(self):
         if self.trajectory is not None:
             self.trajectory.close()
             self.trajectory = None
+
+
+def _close_leaked(traj, path):
+    """After a close that failed on a full disk, gsd keeps its descriptor open
+    (a library caller would hold the file, and its disk, busy): mark the gsd
+    file closed, so it never closes that number again, then close the
+    descriptors of this process on ``path``."""
+    try:
+        traj.file.close()
+    except (OSError, RuntimeError):
+        return                  # still open for gsd: leave its descriptor alone
+    real = os.path.realpath(path)
+    try:
+        names = os.listdir("/proc/self/fd")
+    except OSError:
+        return
+    for name in names:
+        try:
+            if os.readlink(f"/proc/self/fd/{name}") == real:
+                os.close(int(name))
+        except OSError:
+            pass
 
 
 def inside_float32(pos, lx, ly, tilt):
