@@ -581,7 +581,8 @@ def test_atoms_assigned_to_no_rank_are_an_error(tmp_path):
     not assign all atoms correctly")."""
     from mpi4py import MPI
 
-    from dem2d import read_data, styles  # noqa: F401
+    from dem2d import styles  # noqa: F401
+    from dem2d.commands import read_data
     from dem2d.errors import DemError
     from dem2d.simulation import Simulation
     (tmp_path / "data.rods").write_text(GOOD_DATA)

@@ -162,7 +162,8 @@ def _two_squares(tmp_path, offset, vel, gamma_n, kn, spin=(0.0, 0.0)):
     """Two rigid squares of side 2 (four rods of mass 2 each), B to the right of
     A with its face parallel to A's, 1e-3 clear, shifted up by ``offset``;
     rod velocities from each body's (vx, vy) and spin."""
-    from dem2d import polygons, rodgen
+    from dem2d import polygons
+    from tools import rodgen
     side = 2.0
     sq = polygons.regular_vertices(4, side)
     centres = np.array([[10.0, 10.0], [10.0 + side + THICK + 1e-3, 10.0 + offset]])
@@ -247,7 +248,8 @@ def _square_on_incline(tmp_path, angle, mu, v0):
     """A rigid square of side 2 resting flat on a frictional wall/gran floor,
     gravity 1 tilted by ``angle`` (the floor is an incline), moving at v0 down
     the slope."""
-    from dem2d import polygons, rodgen
+    from dem2d import polygons
+    from tools import rodgen
     sq = polygons.regular_vertices(4, 2.0)
     rods = polygons.polygon_rods(sq, [[10.0, 1.0 + 0.5 * THICK]], [0.0])
     n = len(rods["x"])

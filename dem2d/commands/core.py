@@ -126,7 +126,7 @@ def _thermo_style(sim, args):
     sim.output.thermo.set_style(args)
 def _info_styles(sim):
     """Every registered style and command, by kind, as LAMMPS's ``info styles``."""
-    from .registry import known
+    from ..registry import known
     sim.message("Info-Info-Info-Info-Info-Info-Info-Info-Info-Info-Info")
     titles = (("Atom styles", ["line"]), ("Pair styles", known("pair")),
               ("Fix styles", known("fix")), ("Compute styles", known("compute")),

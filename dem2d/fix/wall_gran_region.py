@@ -28,6 +28,7 @@ from mpi4py import MPI
 from ..args import Args
 from ..errors import DemError
 from ..granular import GranModel
+from ..jit import register_warmup
 from ..kernels import wall_region as kernel
 from ..modify import Fix
 from ..region_shapes import wall_terms
@@ -141,3 +142,8 @@ class FixWallGranRegion(FixWallGran):
         self.prev = {k: {"disp": np.asarray(p["disp"], float), "theta": float(p["theta"]),
                          "vel": np.asarray(p["vel"], float), "w": float(p["w"])}
                      for k, p in dict(state["prev"]).items()}
+
+
+register_warmup("region floor plane 0 0.6 0 0 1 0\n"
+                "fix 6 all wall/gran/region hooke/history 1000 NULL 1.0 NULL 0.5 1 "
+                "region floor\n")
