@@ -164,7 +164,19 @@ class Terminated(KeyboardInterrupt):
 
 
 def _on_sigterm(signum, frame):
-    raise Terminated()
+    from .files import SIGNALLED
+    exc = Terminated()
+    SIGNALLED.append(exc)         # checked again in the run and writer loops
+    raise exc
+
+
+def _quiet_unraisable(hook):
+    """sys.unraisablehook that drops a signal's exception raised inside a
+    finalizer (files.check_signal raises it again) and passes the rest on."""
+    def quiet(unraisable):
+        if not isinstance(unraisable.exc_value, KeyboardInterrupt):
+            hook(unraisable)
+    return quiet
 
 
 def main(argv=None):
@@ -178,10 +190,15 @@ def main(argv=None):
             previous = signal.signal(signal.SIGTERM, _on_sigterm)
         except ValueError:            # not the main thread: leave signals alone
             return _main(argv)
+        hook = sys.unraisablehook
+        sys.unraisablehook = _quiet_unraisable(hook)
         try:
             return _main(argv)
         finally:
             signal.signal(signal.SIGTERM, previous)
+            sys.unraisablehook = hook
+            from .files import SIGNALLED
+            SIGNALLED.clear()
 
 
 def _main(argv):

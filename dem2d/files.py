@@ -19,6 +19,14 @@ import re
 from .errors import DemError
 
 _PENDING = set()      # temporaries being written by this process
+SIGNALLED = []        # exceptions of signals this process got (cli's SIGTERM handler)
+
+
+def check_signal():
+    """Raise again a signal's exception that Python swallowed: raised while a
+    finalizer or weakref callback ran, it is only reported, never propagated."""
+    if SIGNALLED:
+        raise SIGNALLED[0]
 
 
 def real_target(path):

@@ -5,6 +5,7 @@ import time
 from mpi4py import MPI
 
 from .errors import DemError
+from .files import check_signal
 from .kernels.integrate import nonfinite_tag
 
 BIG_TAG = 2 ** 62
@@ -120,6 +121,7 @@ class Verlet:
         for _ in range(nsteps):
             if update.halt is not None:     # a fix halt fired on the last step
                 break
+            check_signal()                  # a SIGTERM swallowed by a finalizer
             update.ntimestep += 1
             step = update.ntimestep
             modify.call("initial_integrate")

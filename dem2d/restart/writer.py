@@ -228,6 +228,7 @@ def _stream(sim, fh, table, chunk, pause):
             if pause:
                 fh.flush()
                 time.sleep(pause)
+            files.check_signal()
 
 
 def _space_check(path, tables):
