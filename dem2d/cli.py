@@ -163,9 +163,11 @@ class Terminated(KeyboardInterrupt):
     """SIGTERM, handled as SIGINT: temporaries removed, one ERROR line."""
 
 
-def _on_sigterm(signum, frame):
+def _on_signal(signum, frame):
+    """SIGTERM and SIGINT raise Terminated / KeyboardInterrupt, recorded so that
+    one raised inside a finalizer (where Python drops it) is raised again."""
     from .files import SIGNALLED
-    exc = Terminated()
+    exc = Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
     SIGNALLED.append(exc)         # checked again in the run and writer loops
     raise exc
 
@@ -187,15 +189,17 @@ def main(argv=None):
             # itself, in one ERROR line
             warnings.simplefilter("ignore", RuntimeWarning)
         try:
-            previous = signal.signal(signal.SIGTERM, _on_sigterm)
+            previous = signal.signal(signal.SIGTERM, _on_signal)
         except ValueError:            # not the main thread: leave signals alone
             return _main(argv)
+        previous_int = signal.signal(signal.SIGINT, _on_signal)
         hook = sys.unraisablehook
         sys.unraisablehook = _quiet_unraisable(hook)
         try:
             return _main(argv)
         finally:
             signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGINT, previous_int)
             sys.unraisablehook = hook
             from .files import SIGNALLED
             SIGNALLED.clear()
