@@ -79,6 +79,22 @@ def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub):
             sy[k0 + m] = x[i, 1] + oy[k0 + m]
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def index_range(px, py, cj, sj, lj, nj, csq, csub):
+    """(lo, hi): the sub-particles lo..hi-1 of rod j (axis (cj, sj), length
+    lj, nj of them) that can lie within sqrt(csq) = csub of the point p
+    (relative to j's centre), from p's projection onto j's axis, widened by
+    one index each side for round-off; lo >= hi when none can."""
+    h = -px * sj + py * cj
+    if h * h >= csq * (1.0 + 1e-12) + 1e-300:
+        return 0, 0
+    along = px * cj + py * sj
+    w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
+    mlo = int(math.floor(((along - w) / lj + 0.5) * nj - 0.5)) - 1
+    mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
+    return max(mlo, 0), min(mhi + 1, nj)
+
+
 def _make(nsub):
     """compute() for rods of ``nsub`` sub-particles each (0: any number)."""
 
@@ -144,17 +160,10 @@ def _make(nsub):
                     blo = j0
                     bhi = j0 + nj
                     if prune:
-                        px = xa - x[j, 0]
-                        py = ya - x[j, 1]
-                        h = -px * sj + py * cj
-                        if h * h >= csq * (1.0 + 1e-12) + 1e-300:
-                            continue
-                        along = px * cj + py * sj
-                        w = math.sqrt(max(csq - h * h, 0.0)) + 1e-9 * (csub + lj)
-                        mlo = int(math.floor(((along - w) / lj + 0.5) * nj - 0.5)) - 1
-                        mhi = int(math.ceil(((along + w) / lj + 0.5) * nj - 0.5)) + 1
-                        blo = j0 + max(mlo, 0)
-                        bhi = j0 + min(mhi + 1, nj)
+                        mlo, mhi = index_range(xa - x[j, 0], ya - x[j, 1], cj, sj, lj,
+                                               nj, csq, csub)
+                        blo = j0 + mlo
+                        bhi = j0 + mhi
                     fxa = 0.0
                     fya = 0.0
                     for b in range(blo, bhi):

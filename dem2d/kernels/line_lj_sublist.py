@@ -1,0 +1,195 @@
+"""pair line/lj on a list of sub-particle pairs (the per-step path).
+
+At each neighbor build, every listed rod pair contributes the sub-particle
+pairs that are closer than the sub-cutoff plus the segment skin; between
+builds no sub-particle moves more than half that skin (a point of a rigid rod
+moves no farther than its farther end, and the build is redone when an end
+moved half the segment skin), so the list holds every term within the
+sub-cutoff until the next build.  A step then evaluates one flat loop of
+listed terms without branches, which costs about half of what the rod-pair
+kernel (kernels/line_lj.py) spends on testing every sub-particle pair of every
+rod pair.
+
+The sum has exactly LAMMPS's terms when a term within the sub-cutoff implies
+rod centres within the pair cutoff: span_i + span_j + cutsub < cut (span: the
+distance of a rod's outermost sub-particle from its centre).  Rod pairs for
+which that does not hold are kept on a residual rod-pair list for the
+rod-pair kernel, which tests the centres each step.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .line_lj import index_range, place, PRUNE_MIN
+
+FASTMATH = {"reassoc", "contract", "nsz"}
+
+
+@njit(cache=True, error_model="numpy")
+def spans(line, blen, dnum, nall):
+    """Distance of each rod's outermost sub-particle from its centre."""
+    out = np.zeros(nall)
+    for i in range(nall):
+        if line[i] >= 0:
+            out[i] = 0.5 * blen[line[i]] * (1.0 - 1.0 / dnum[i])
+    return out
+
+
+@njit(cache=True, error_model="numpy")
+def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneigh,
+          cut, cutsub, skin_seg, dnum, dfirst, ox, oy, sx, sy,
+          start, partner, kind, resid, resid_first, resid_num):
+    """Fill the sub-particle pair list; return (entries, residual rod pairs).
+
+    ``start[a]:start[a+1]`` are the entries of owned sub-particle a,
+    ``partner`` the other sub-particle of each, ``kind`` its coefficient slot
+    (type pair; point-point pairs, which interact within the pair cutoff, in
+    the second half of the slots).  Entries past the arrays' length are
+    counted, not written: the caller grows them and builds again.  A rod pair
+    that can have a term within the sub-cutoff while its centres are beyond
+    the pair cutoff (span_i + span_j + cutsub >= cut) goes to the residual
+    list instead (two points never: their one term is the centre distance).
+    """
+    place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
+    sp = spans(line, blen, dnum, nall)
+    nt1 = cut.shape[0]
+    cap = len(partner) - 1         # one slot of slack: entries are written unconditionally
+    nmax = 0
+    for i in range(nlocal):
+        nmax = max(nmax, numneigh[i])
+    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their reach and slot
+    reachsq = np.empty(nmax)
+    slots = np.empty(nmax, np.int32)
+    nent = 0
+    nres = 0
+    for i in range(nlocal):
+        ti = atype[i]
+        resid_first[i] = nres
+        m = 0
+        for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+            j = neigh[jj]
+            tj = atype[j]
+            if line[i] < 0 and line[j] < 0:
+                reach = cut[ti, tj] + skin_seg
+                slots[m] = nt1 * nt1 + ti * nt1 + tj
+            elif sp[i] + sp[j] + cutsub[ti, tj] >= cut[ti, tj]:
+                resid[nres] = j
+                nres += 1
+                continue
+            else:
+                reach = cutsub[ti, tj] + skin_seg
+                slots[m] = ti * nt1 + tj
+            rods[m] = j
+            reachsq[m] = reach * reach
+            m += 1
+        resid_num[i] = nres - resid_first[i]
+        for a in range(dfirst[i], dfirst[i] + dnum[i]):
+            start[a] = nent
+            xa = sx[a]
+            ya = sy[a]
+            for q in range(m):
+                j = rods[q]
+                lsq = reachsq[q]
+                slot = slots[q]
+                b0 = dfirst[j]
+                blo, bhi = b0, b0 + dnum[j]
+                if dnum[j] >= PRUNE_MIN:
+                    mlo, mhi = index_range(xa - x[j, 0], ya - x[j, 1],
+                                           math.cos(btheta[line[j]]),
+                                           math.sin(btheta[line[j]]), blen[line[j]],
+                                           dnum[j], lsq, math.sqrt(lsq))
+                    blo, bhi = b0 + mlo, b0 + mhi
+                for b in range(blo, bhi):
+                    dx = xa - sx[b]
+                    dy = ya - sy[b]
+                    k = min(nent, cap)
+                    partner[k] = b
+                    kind[k] = slot
+                    nent += dx * dx + dy * dy < lsq
+    if nlocal:
+        start[dfirst[nlocal - 1] + dnum[nlocal - 1]] = nent
+    return nent, nres
+
+
+def _make(uniform):
+    """compute() for one coefficient set for every entry (``uniform``: slot
+    0's) or the entry's own slot."""
+
+    @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
+    def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
+                ox, oy, sx, sy, sfx, sfy, start, partner, kind, csq, term1, term2):
+        """Add the forces and torques of the listed terms to the first
+        ``nrod`` rods (all of them with newton on: ghost rods' shares go back
+        to their owners; the owned ones with newton off).
+
+        The force of each term goes to its two sub-particles (partner indices
+        are unsigned: no wrap-around test per term), then each rod sums its
+        sub-particles' forces and their torques about its centre.  Division
+        follows IEEE, as in the rod-pair kernel: two sub-particles at zero
+        distance give a NaN force for the run's finite-force check.
+        """
+        place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
+        sfx[:] = 0.0
+        sfy[:] = 0.0
+        c0 = csq[0]
+        t10 = term1[0]
+        t20 = term2[0]
+        nown = len(start) - 1
+        for a in range(nown):
+            xa = sx[a]
+            ya = sy[a]
+            fxa = 0.0
+            fya = 0.0
+            for k in range(start[a], start[a + 1]):
+                b = partner[k]
+                if uniform:
+                    cs, t1, t2 = c0, t10, t20
+                else:
+                    s = kind[k]
+                    cs, t1, t2 = csq[s], term1[s], term2[s]
+                dx = xa - sx[b]
+                dy = ya - sy[b]
+                rsq = dx * dx + dy * dy
+                r2inv = 1.0 / rsq
+                r6inv = r2inv * r2inv * r2inv
+                fpair = r6inv * (t1 * r6inv - t2) * r2inv
+                fpair = fpair if rsq < cs else 0.0
+                fx = dx * fpair
+                fy = dy * fpair
+                fxa += fx
+                fya += fy
+                sfx[b] -= fx
+                sfy[b] -= fy
+            sfx[a] += fxa
+            sfy[a] += fya
+        for i in range(nrod):
+            fx = 0.0
+            fy = 0.0
+            tq = 0.0
+            for a in range(dfirst[i], dfirst[i] + dnum[i]):
+                fx += sfx[a]
+                fy += sfy[a]
+                tq += ox[a] * sfy[a] - oy[a] * sfx[a]
+            f[i, 0] += fx
+            f[i, 1] += fy
+            torque[i] += tq
+
+    return compute
+
+
+compute_uniform = _make(True)
+compute_typed = _make(False)
+
+
+def coefficient_slots(cutsq, cutsubsq, epsilon, sigma):
+    """(csq, term1, term2) per slot: type pair ti * nt1 + tj for terms between
+    sub-particles (sub-cutoff), nt1^2 + the same for two point particles
+    (pair cutoff)."""
+    sig3 = sigma * sigma * sigma
+    sig6 = sig3 * sig3
+    term2 = (24.0 * epsilon * sig6).ravel()
+    term1 = (2.0 * term2.reshape(sig6.shape) * sig6).ravel()
+    return (np.concatenate([cutsubsq.ravel(), cutsq.ravel()]),
+            np.concatenate([term1, term1]), np.concatenate([term2, term2]))

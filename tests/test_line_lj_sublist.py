@@ -1,0 +1,144 @@
+"""pair line/lj's per-step path, the list of sub-particle pairs (issue 19):
+the same forces as the rod-pair kernel that tests every sub-particle pair of
+every listed rod pair, and LAMMPS's trajectory, for rods of two sub-particle
+counts (one long enough for the index-range search), point particles, three
+types with their own coefficients, and rod pairs that need the centre test."""
+
+import numpy as np
+import pytest
+
+from lammps_ref import have_lmp, mpirun_path, read_dump, read_thermo, run_lmp
+from scenes import run_dem2d
+from tools import rodgen
+
+RANKS = [1, 2] if mpirun_path() else [1]
+
+
+def write_mixed(path):
+    """60 rods of length 13 at random (segments >= 1.2 apart); every third is
+    type 2, every fifth a type 3 point particle at its centre (lineflag 0)."""
+    rods = rodgen.random_rods(60, 13.0, 0.25, thickness=1.2, seed=17)
+    xlo, xhi, ylo, yhi = rods["box"]
+    e1, e2 = rodgen.rod_endpoints(rods["x"], rods["theta"], rods["length"])
+    atoms, lines = [], []
+    for k, c in enumerate(rods["x"]):
+        kind = 3 if k % 5 == 0 else 2 if k % 3 == 0 else 1
+        atoms.append("%d %d %d %d 1.0 %.17g %.17g 0" % (k + 1, k + 1, kind, kind != 3, *c))
+        if kind != 3:
+            lines.append("%d %.17g %.17g %.17g %.17g" % (k + 1, *e1[k], *e2[k]))
+    with open(path, "w") as f:
+        f.write(f"rods and points\n\n{len(atoms)} atoms\n3 atom types\n{len(lines)} lines\n\n"
+                f"{xlo} {xhi} xlo xhi\n{ylo} {yhi} ylo yhi\n-0.5 0.5 zlo zhi\n\n"
+                "Atoms # line\n\n" + "\n".join(atoms) + "\n\nLines\n\n"
+                + "\n".join(lines) + "\n")
+
+
+# sub-particle sizes: 1 for type 1 (14 per rod), 2 for type 2 (7), 0 for the
+# points; the pair cutoff is so long that every term within a sub-cutoff has
+# its centres within it (no centre test), except with {cut} = 8
+SCRIPT = """units lj
+atom_style line
+dimension 2
+boundary p p p
+{newton}
+read_data data.mixed
+pair_style line/lj {cut}
+pair_coeff 1 1 1.0 1.0 1.0 1.0 2.5
+pair_coeff 2 2 2.0 2.0 0.7 0.9 2.2
+pair_coeff 1 2 1.0 2.0 0.5 1.1 2.8
+pair_coeff 1 3 1.0 0.0 1.2 1.0 2.5
+pair_coeff 2 3 2.0 0.0 0.8 1.0 2.4
+pair_coeff 3 3 0.0 0.0 1.0 1.0 0.0 3.0
+neighbor 0.3 bin
+neigh_modify delay 0 every 1 check yes
+velocity all create 0.5 4928 loop geom
+group rods type 1 2
+group points type 3
+fix 1 rods nve/line
+fix 2 points nve
+timestep 0.002
+thermo 100
+thermo_style custom step temp ke pe etotal press
+thermo_modify format float %.15g
+dump 1 all custom 400 {dump} id x y vx vy fx fy tqz
+dump_modify 1 sort id format float %.17g
+run 400
+"""
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sublist")
+    write_mixed(str(path / "data.mixed"))
+    return path
+
+
+def _sim(work, cut, steps):
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.simulation import Simulation
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    text = SCRIPT.format(cut=cut, newton="", dump=work / f"inproc{cut}.dump")
+    for line in text.splitlines():
+        line = line.replace("data.mixed", str(work / "data.mixed"))
+        sim.input.one(line.replace("run 400", f"run {steps}"))
+    return sim
+
+
+@pytest.mark.parametrize("cut, residual", [(20.0, False), (8.0, True)])
+def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual):
+    from dem2d.kernels import line_lj
+    sim = _sim(work, cut, 150)
+    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
+    assert 0.0 < nb.drift <= nb.skin_seg
+    out = {}
+    for name in ("list", "rods"):
+        atom.f[:] = 0.0
+        atom.torque[:] = 0.0
+        if name == "list":
+            pair.compute(False)
+        else:
+            pair._call(line_lj.compute, atom.nlocal, atom.nall, False, drift=np.inf)
+        out[name] = atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()
+    lists = pair._lists
+    assert pair._listed == (nb.ncalls, atom.nall)       # the list path ran
+    assert not lists["uniform"] and lists["start"][-1] > 0
+    assert (lists["nres"] > 0) == residual
+    dnum = pair._subparticles(atom.nall)[0]
+    assert dnum.max() >= line_lj.PRUNE_MIN and 1 in dnum[:atom.nlocal]
+    (f0, t0), (f1, t1) = out["rods"], out["list"]
+    assert np.abs(f0).max() > 0.1 and np.abs(t0).max() > 0.1
+    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+    assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
+    sim.close()
+
+
+def test_without_a_distance_check_the_rod_pair_kernel_runs(work):
+    """``check no``: nothing bounds how far rods moved, so the list is not used."""
+    sim = _sim(work, 20.0, 0)
+    sim.input.one("neigh_modify delay 0 every 5 check no")
+    sim.input.one("run 3")
+    assert sim.neighbor.drift == np.inf and sim.force.pair._listed is None
+    sim.close()
+
+
+@pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
+@pytest.mark.parametrize("cut", [20.0, 8.0])
+def test_mixed_scene_matches_lammps(work, cut):
+    run_lmp(SCRIPT.format(cut=cut, newton="", dump=f"lmp{cut}.dump"), str(work),
+            log_name=f"lmp{cut}.log")
+    ref = read_dump(str(work / f"lmp{cut}.dump"))[400]["data"]
+    ref_thermo = read_thermo(str(work / f"lmp{cut}.log"))[0]
+    assert np.abs(ref[:, 5:8]).max() > 0.1            # the scene interacts
+    for nprocs, newton in [(n, "") for n in RANKS] + [(RANKS[-1], "newton off")]:
+        name = f"{cut}.{nprocs}.{bool(newton)}"
+        run_dem2d(SCRIPT.format(cut=cut, newton=newton, dump=f"{name}.dump"), str(work),
+                  nprocs=nprocs, args=("-log", f"{name}.log"))
+        got = read_dump(str(work / f"{name}.dump"))[400]["data"]
+        np.testing.assert_array_equal(got[:, 0], ref[:, 0])
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9 * np.abs(ref).max(),
+                                   err_msg=name)
+        thermo = read_thermo(str(work / f"{name}.log"))[0]
+        for key in ("PotEng", "TotEng", "Press"):
+            np.testing.assert_allclose(thermo[key], ref_thermo[key], rtol=1e-10,
+                                       atol=1e-12, err_msg=f"{key}, {name}")
