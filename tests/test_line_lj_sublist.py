@@ -87,29 +87,36 @@ def _sim(work, cut, steps):
 
 @pytest.mark.parametrize("cut, residual", [(20.0, False), (8.0, True)])
 def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual):
-    from dem2d.kernels import line_lj
-    sim = _sim(work, cut, 150)
+    """At several points of the run (so at several drifts since the build,
+    which choose how many tiers of each row a step reads)."""
+    from dem2d.kernels import line_lj, line_lj_sublist
+    sim = _sim(work, cut, 0)
     pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
-    assert 0.0 < nb.drift <= nb.skin_seg
-    out = {}
-    for name in ("list", "rods"):
-        atom.f[:] = 0.0
-        atom.torque[:] = 0.0
-        if name == "list":
-            pair.compute(False)
-        else:
-            pair._call(line_lj.compute, atom.nlocal, atom.nall, False, drift=np.inf)
-        out[name] = atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()
+    tiers = set()
+    for _ in range(8):
+        sim.input.one("run 60")
+        assert nb.drift <= nb.skin_seg
+        tiers.add(line_lj_sublist.tier_needed(nb.drift, nb.skin_seg))
+        out = {}
+        for name in ("list", "rods"):
+            atom.f[:] = 0.0
+            atom.torque[:] = 0.0
+            if name == "list":
+                pair.compute(False)
+            else:
+                pair._call(line_lj.compute, atom.nlocal, atom.nall, False, drift=np.inf)
+            out[name] = atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()
+        assert pair._listed == (nb.ncalls, atom.nall)       # the list path ran
+        (f0, t0), (f1, t1) = out["rods"], out["list"]
+        assert np.abs(f0).max() > 0.1 and np.abs(t0).max() > 0.1
+        assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
+        assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
+    assert len(tiers) >= 2
     lists = pair._lists
-    assert pair._listed == (nb.ncalls, atom.nall)       # the list path ran
     assert not lists["uniform"] and lists["start"][-1] > 0
     assert (lists["nres"] > 0) == residual
     dnum = pair._subparticles(atom.nall)[0]
     assert dnum.max() >= line_lj.PRUNE_MIN and 1 in dnum[:atom.nlocal]
-    (f0, t0), (f1, t1) = out["rods"], out["list"]
-    assert np.abs(f0).max() > 0.1 and np.abs(t0).max() > 0.1
-    assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
-    assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
     sim.close()
 
 

@@ -25,6 +25,7 @@ from numba import njit
 from .line_lj import index_range, place, PRUNE_MIN
 
 FASTMATH = {"reassoc", "contract", "nsz"}
+TIERS = 4      # rows split by distance at the build: a step reads only the tiers it needs
 
 
 @njit(cache=True, error_model="numpy")
@@ -40,11 +41,14 @@ def spans(line, blen, dnum, nall):
 @njit(cache=True, error_model="numpy")
 def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneigh,
           cut, cutsub, skin_seg, dnum, dfirst, ox, oy, sx, sy,
-          start, partner, kind, resid, resid_first, resid_num):
+          start, tier_end, partner, kind, resid, resid_first, resid_num):
     """Fill the sub-particle pair list; return (entries, residual rod pairs).
 
-    ``start[a]:start[a+1]`` are the entries of owned sub-particle a,
-    ``partner`` the other sub-particle of each, ``kind`` its coefficient slot
+    ``start[a]:start[a+1]`` are the entries of owned sub-particle a, in
+    TIERS tiers by their distance at the build: entries closer than the
+    sub-cutoff plus t + 1 TIERS-th of the segment skin end at
+    ``tier_end[a, t]`` (a step whose rods came at most that much closer needs
+    no more).  ``partner`` is the other sub-particle of each entry, ``kind`` its coefficient slot
     (type pair; point-point pairs, which interact within the pair cutoff, in
     the second half of the slots).  Entries past the arrays' length are
     counted, not written: the caller grows them and builds again.  A rod pair
@@ -54,14 +58,24 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     """
     place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
     sp = spans(line, blen, dnum, nall)
+    ux = np.ones(nall)                   # rod axes (any unit vector for points)
+    uy = np.zeros(nall)
+    for i in range(nall):
+        if line[i] >= 0:
+            ux[i] = math.cos(btheta[line[i]])
+            uy[i] = math.sin(btheta[line[i]])
     nt1 = cut.shape[0]
-    cap = len(partner) - 1         # one slot of slack: entries are written unconditionally
+    cap = len(partner)
     nmax = 0
     for i in range(nlocal):
         nmax = max(nmax, numneigh[i])
-    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their reach and slot
-    reachsq = np.empty(nmax)
-    slots = np.empty(nmax, np.int32)
+    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their slots and
+    slots = np.empty(nmax, np.int64)     # squared tier bounds (TIERS: the reach)
+    bound = np.empty((nmax, TIERS + 1))
+    cand = np.empty(0, np.int64)         # one row's candidates: partner, slot and tier
+    cslot = np.empty(0, np.int64)
+    ctier = np.empty(0, np.int64)
+    count = np.zeros(TIERS, np.int64)
     nent = 0
     nres = 0
     for i in range(nlocal):
@@ -82,32 +96,66 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
                 reach = cutsub[ti, tj] + skin_seg
                 slots[m] = ti * nt1 + tj
             rods[m] = j
-            reachsq[m] = reach * reach
+            inner = reach - skin_seg           # the sub-cutoff (two points: the cutoff)
+            for level in range(TIERS + 1):
+                r = inner + level * skin_seg / TIERS if level else 0.0
+                bound[m, level] = r * r
             m += 1
         resid_num[i] = nres - resid_first[i]
+        ncand = 0
+        for q in range(m):
+            ncand += dnum[rods[q]]
+        if len(cand) < ncand + 1:
+            cand = np.empty(2 * ncand + 1, np.int64)
+            cslot = np.empty(len(cand), np.int64)
+            ctier = np.empty(len(cand), np.int64)
         for a in range(dfirst[i], dfirst[i] + dnum[i]):
-            start[a] = nent
             xa = sx[a]
             ya = sy[a]
+            c = 0
             for q in range(m):
                 j = rods[q]
-                lsq = reachsq[q]
-                slot = slots[q]
+                # sub-particle a must come within the reach of rod j's span
+                px = xa - x[j, 0]
+                py = ya - x[j, 1]
+                along = px * ux[j] + py * uy[j]
+                h = py * ux[j] - px * uy[j]
+                off = along - min(max(along, -sp[j]), sp[j])
+                if h * h + off * off >= bound[q, TIERS] * (1.0 + 1e-12):
+                    continue
                 b0 = dfirst[j]
                 blo, bhi = b0, b0 + dnum[j]
                 if dnum[j] >= PRUNE_MIN:
-                    mlo, mhi = index_range(xa - x[j, 0], ya - x[j, 1],
-                                           math.cos(btheta[line[j]]),
-                                           math.sin(btheta[line[j]]), blen[line[j]],
-                                           dnum[j], lsq, math.sqrt(lsq))
+                    mlo, mhi = index_range(px, py, ux[j], uy[j], blen[line[j]], dnum[j],
+                                           bound[q, TIERS], math.sqrt(bound[q, TIERS]))
                     blo, bhi = b0 + mlo, b0 + mhi
                 for b in range(blo, bhi):
                     dx = xa - sx[b]
                     dy = ya - sy[b]
-                    k = min(nent, cap)
-                    partner[k] = b
-                    kind[k] = slot
-                    nent += dx * dx + dy * dy < lsq
+                    rsq = dx * dx + dy * dy
+                    t = 0
+                    for level in range(1, TIERS):
+                        t += rsq >= bound[q, level]
+                    cand[c] = b
+                    cslot[c] = slots[q]
+                    ctier[c] = t
+                    c += rsq < bound[q, TIERS]
+            # the row's entries in tier order (a counting sort of a few terms)
+            start[a] = nent
+            for t in range(TIERS):
+                count[t] = 0
+            for e in range(c):
+                count[ctier[e]] += 1
+            for t in range(TIERS):
+                nent += count[t]
+                tier_end[a, t] = nent
+                count[t] = nent - count[t]        # where tier t's entries start
+            if nent <= cap:
+                for e in range(c):
+                    k = count[ctier[e]]
+                    partner[k] = cand[e]
+                    kind[k] = cslot[e]
+                    count[ctier[e]] = k + 1
     if nlocal:
         start[dfirst[nlocal - 1] + dnum[nlocal - 1]] = nent
     return nent, nres
@@ -119,8 +167,10 @@ def _make(uniform):
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
-                ox, oy, sx, sy, sfx, sfy, start, partner, kind, csq, term1, term2):
-        """Add the forces and torques of the listed terms to the first
+                ox, oy, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, csq,
+                term1, term2):
+        """Add the forces and torques of the listed terms of tiers 0..``tier``
+        to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off).
 
@@ -142,7 +192,7 @@ def _make(uniform):
             ya = sy[a]
             fxa = 0.0
             fya = 0.0
-            for k in range(start[a], start[a + 1]):
+            for k in range(start[a], tier_end[a, tier]):
                 b = partner[k]
                 if uniform:
                     cs, t1, t2 = c0, t10, t20
@@ -193,3 +243,10 @@ def coefficient_slots(cutsq, cutsubsq, epsilon, sigma):
     term1 = (2.0 * term2.reshape(sig6.shape) * sig6).ravel()
     return (np.concatenate([cutsubsq.ravel(), cutsq.ravel()]),
             np.concatenate([term1, term1]), np.concatenate([term2, term2]))
+
+
+def tier_needed(drift, skin_seg):
+    """The last tier a step needs when sub-particles came at most ``drift``
+    closer since the build (a margin far above round-off)."""
+    d = drift * (1.0 + 1e-9) + 1e-12
+    return max([0] + [t for t in range(1, TIERS) if t * skin_seg / TIERS < d])

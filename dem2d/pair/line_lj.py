@@ -118,7 +118,7 @@ class PairLineLJ(Pair):
         atom = self.sim.atom
         nb = self.sim.neighbor
         if eflag or self.vatom.shape[0] or not nb.track_segments or \
-                not nb.drift <= nb.skin_seg:
+                not nb.drift * (1.0 + 1e-9) + 1e-12 < nb.skin_seg:
             self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
         else:
             self._compute_listed()
@@ -135,9 +135,10 @@ class PairLineLJ(Pair):
         lst = self._lists
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = sublist.compute_uniform if lst["uniform"] else sublist.compute_typed
+        tier = sublist.tier_needed(nb.drift, nb.skin_seg)
         fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
            nall, nrod, *self._subparticles(nall), lst["sfx"], lst["sfy"], lst["start"],
-           lst["partner"], lst["kind"], *lst["coeffs"])
+           lst["tier_end"], tier, lst["partner"], lst["kind"], *lst["coeffs"])
         if lst["nres"]:
             skip = np.full_like(self.cutsub, np.inf)
             kernel.compute(atom.x, atom.f, atom.torque, atom.line, atom.avec.length,
@@ -178,6 +179,7 @@ class PairLineLJ(Pair):
         nsub = len(sx)
         nown = int(dfirst[n - 1] + dnum[n - 1]) if n else 0
         start = np.zeros(nown + 1, np.int64)
+        tier_end = np.zeros((nown, sublist.TIERS), np.int64)
         resid = np.zeros(max(nb.nneigh, 1), np.int64)
         rfirst = np.zeros(n, np.int64)
         rnum = np.zeros(n, np.int64)
@@ -185,14 +187,16 @@ class PairLineLJ(Pair):
             nent, nres = sublist.build(atom.x, atom.line, atom.avec.length, atom.avec.theta,
                                        atom.type, n, nall, nb.neigh, nb.firstneigh,
                                        nb.numneigh, self.cut, self.cutsub, nb.skin_seg,
-                                       dnum, dfirst, ox, oy, sx, sy, start, partner, kind,
+                                       dnum, dfirst, ox, oy, sx, sy, start, tier_end,
+                                       partner, kind,
                                        resid, rfirst, rnum)
             if nent < len(partner):
                 break
             partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
             kind = np.zeros(len(partner), np.int32)
         coeffs = self._coefficient_slots(nall)
-        self._lists = {"partner": partner, "kind": kind, "start": start, "nres": nres,
+        self._lists = {"partner": partner, "kind": kind, "start": start,
+                       "tier_end": tier_end, "nres": nres,
                        "resid": resid, "resid_first": rfirst, "resid_num": rnum,
                        "resid_segd2": np.zeros(max(nres, 1)),
                        "uniform": len(coeffs[0]) == 1, "coeffs": coeffs,
