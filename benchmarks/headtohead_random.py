@@ -22,7 +22,12 @@ dem2d 2, repeated ``--reps`` times; the best of each is kept):
   a short run, so set-up is not counted): LAMMPS through PMPI wrappers
   (``_mpicount.c``, compiled with the environment's ``mpicc`` and preloaded),
   dem2d through counting mpi4py communicators (``_msgcount.py``);
-* the final total energy of dem2d against LAMMPS (the same trajectory).
+* the final total energy of dem2d against LAMMPS (the same trajectory);
+* the cost per LJ term that exists: Pair time per step over the number of
+  sub-particle pairs within the sub-cutoff (counted on the start scene), beside
+  the time one term's floating-point operations take at this CPU's peak
+  double-precision rate (clock x 2 FMA units x vector width x 2, from
+  ``/proc/cpuinfo``: the limit no kernel can beat).
 
     python benchmarks/headtohead_random.py [--quick] [--reps R]
 """
@@ -93,6 +98,55 @@ def read_counts(prefix, nprocs):
     return p2p / nprocs, coll / nprocs
 
 
+FLOPS_PER_TERM = 18      # dx, dy, r^2, 1/r^2, r^-6, the force factor, fx, fy, 4 sums
+
+
+def terms_within_subcutoff(data, skin):
+    """Sub-particle pairs closer than the sub-cutoff, over all rod pairs (the
+    terms LAMMPS's sum and dem2d's have), at the scene's start."""
+    import numpy as np
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.simulation import Simulation
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    for line in common.lj_script(data, 0, skin=skin).splitlines():
+        if line.strip():
+            sim.input.one(line)
+    atom, nb, pair = sim.atom, sim.neighbor, sim.force.pair
+    dnum, dfirst, _, _, sx, sy = pair._subparticles(atom.nall)
+    i = np.repeat(np.arange(atom.nlocal), nb.numneigh[:atom.nlocal])
+    j = np.concatenate([nb.neigh[f:f + c] for f, c in
+                        zip(nb.firstneigh[:atom.nlocal], nb.numneigh[:atom.nlocal])])
+    near = np.hypot(*(atom.x[i] - atom.x[j]).T) < pair.cut[1, 1]
+    i, j = i[near], j[near]
+    n = 0
+    for ka in range(int(dnum.max())):
+        for kb in range(int(dnum.max())):
+            ok = (ka < dnum[i]) & (kb < dnum[j])
+            a, b = dfirst[i[ok]] + ka, dfirst[j[ok]] + kb
+            n += int(np.count_nonzero((sx[a] - sx[b]) ** 2 + (sy[a] - sy[b]) ** 2
+                                      < pair.cutsubsq[1, 1]))
+    sim.close()
+    return n
+
+
+def peak_flops():
+    """(GFLOP/s, how it was found) of one core at this CPU's nominal clock."""
+    ghz, width = None, 1
+    with open("/proc/cpuinfo") as fh:
+        text = fh.read()
+    m = re.search(r"model name.*@ *([0-9.]+)GHz", text) or \
+        re.search(r"cpu MHz\s*:\s*([0-9.]+)", text)
+    if m:
+        ghz = float(m.group(1)) / (1000.0 if "MHz" in m.group(0) else 1.0)
+    flags = re.search(r"^flags\s*:(.*)$", text, re.M)
+    flags = flags.group(1).split() if flags else []
+    width = 8 if "avx512f" in flags else 4 if "avx" in flags else 2
+    if ghz is None:
+        return None, "clock unknown"
+    return ghz * 2 * width * 2, f"{ghz} GHz x 2 FMA x {width} doubles x 2"
+
+
 def count_messages(work, data, skin, dt, steps, lib):
     """Messages per step and rank on 2 ranks for LAMMPS and dem2d."""
     out = {}
@@ -139,10 +193,12 @@ def main():
         common.warm_dem2d(work.sub("warm"))
         lib = mpicount_lib(work.path)
         speed, secs, energy = [], [], []
-        msgs = []
+        msgs, cost = [], []
+        peak, how = peak_flops()
         for name, n, seed, density, gap, skin, dt, steps in scenes:
             data = os.path.join(work.path, f"data.{name}")
             write_scene(data, n, seed, density, gap)
+            nterms = terms_within_subcutoff(data, skin)
             script = common.lj_script(data, steps, dt=dt, skin=skin)
             best, split, etot = {}, {}, {}
             for _ in range(reps):
@@ -162,6 +218,8 @@ def main():
             for prog in ("lammps", "dem2d"):
                 s = split[(prog, 1)]
                 per = {k: 1e3 * s.get(k, 0.0) / steps for k in ("Pair", "Neigh", "Comm")}
+                cost.append([name, prog, nterms, fmt(per["Pair"] * 1e6 / nterms, 3),
+                             fmt(FLOPS_PER_TERM / peak, 2) if peak else "?"])
                 secs.append([name, prog, fmt(per["Pair"]), fmt(per["Neigh"]),
                              fmt(per["Comm"]), fmt(per["Neigh"] + per["Comm"]),
                              fmt(best[(prog, 1)] / best[(prog, 2)], 3)])
@@ -178,6 +236,11 @@ def main():
                    "Neigh + Comm ms/step", "speed-up 2 ranks / 1"], secs,
                   "Where the time goes, 1 rank (timer breakdown of the best run, per "
                   "step), and the 2-rank speed-up:")
+        rep.table(["scene", "program", "terms within the sub-cutoff", "Pair ns per term",
+                   "ns per term at peak"], cost,
+                  f"Cost per LJ term that exists, 1 rank (peak: {how} = "
+                  f"{fmt(peak, 3) if peak else '?'} GFLOP/s per core, "
+                  f"{FLOPS_PER_TERM} flops per term):")
         rep.table(["scene", "program", "point-to-point", "collective", "total"], msgs,
                   "MPI messages per step and rank, 2 ranks (sends and collective "
                   "calls; a long run minus a short one, divided by the extra steps):")
