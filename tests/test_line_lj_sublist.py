@@ -106,15 +106,15 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual
             else:
                 pair._call(line_lj.compute, atom.nlocal, atom.nall, False, drift=np.inf)
             out[name] = atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()
-        assert pair._listed == (nb.ncalls, atom.nall)       # the list path ran
+        assert pair.sublist.key == (nb.ncalls, atom.nall)       # the list path ran
         (f0, t0), (f1, t1) = out["rods"], out["list"]
         assert np.abs(f0).max() > 0.1 and np.abs(t0).max() > 0.1
         assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
         assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
     assert len(tiers) >= 2
-    lists = pair._lists
-    assert not lists["uniform"] and lists["start"][-1] > 0
-    assert (lists["nres"] > 0) == residual
+    lst = pair.sublist
+    assert len(lst.coeffs[0]) > 1 and len(lst.kind) == len(lst.partner)   # per-term slots
+    assert lst.start[-1] > 0 and (lst.nres > 0) == residual
     dnum = pair._subparticles(atom.nall)[0]
     assert dnum.max() >= line_lj.PRUNE_MIN and 1 in dnum[:atom.nlocal]
     sim.close()
@@ -125,7 +125,7 @@ def test_without_a_distance_check_the_rod_pair_kernel_runs(work):
     sim = _sim(work, 20.0, 0)
     sim.input.one("neigh_modify delay 0 every 5 check no")
     sim.input.one("run 3")
-    assert sim.neighbor.drift == np.inf and sim.force.pair._listed is None
+    assert sim.neighbor.drift == np.inf and sim.force.pair.sublist.key is None
     sim.close()
 
 
@@ -149,3 +149,33 @@ def test_mixed_scene_matches_lammps(work, cut):
         for key in ("PotEng", "TotEng", "Press"):
             np.testing.assert_allclose(thermo[key], ref_thermo[key], rtol=1e-10,
                                        atol=1e-12, err_msg=f"{key}, {name}")
+
+
+def test_one_type_of_rods_stores_no_slot_per_term(tmp_path):
+    """Monodisperse rods: one coefficient set, so no entry carries a slot;
+    the forces are still the rod-pair kernel's."""
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.kernels import line_lj
+    from dem2d.simulation import Simulation
+    from scenes import LJ_SCRIPT, jittered_rods, write_scene
+    write_scene(str(tmp_path / "data.rods"), jittered_rods(12, 16, 5.0, 0.45, seed=4),
+                temperature=0.6, seed=5)
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    text = LJ_SCRIPT.format(data=tmp_path / "data.rods", dt=0.002, thermo=1000,
+                            dump_every=1000, dump=tmp_path / "d.dump", steps=100)
+    for line in text.splitlines():
+        sim.input.one(line)
+    pair, atom = sim.force.pair, sim.atom
+    assert len(pair.sublist.kind) == 1 and len(pair.sublist.coeffs[0]) == 1
+    forces = []
+    for fn in (lambda: pair.compute(False),
+               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
+                                  drift=np.inf)):
+        atom.f[:] = 0.0
+        atom.torque[:] = 0.0
+        fn()
+        forces.append(np.concatenate([atom.f[:atom.nall].ravel(), atom.torque[:atom.nall]]))
+    assert np.abs(forces[1]).max() > 0.1
+    assert np.abs(forces[0] - forces[1]).max() <= 1e-12 * np.abs(forces[1]).max()
+    sim.close()

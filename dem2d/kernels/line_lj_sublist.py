@@ -48,7 +48,8 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     TIERS tiers by their distance at the build: entries closer than the
     sub-cutoff plus t + 1 TIERS-th of the segment skin end at
     ``tier_end[a, t]`` (a step whose rods came at most that much closer needs
-    no more).  ``partner`` is the other sub-particle of each entry, ``kind`` its coefficient slot
+    no more).  ``partner`` is the other sub-particle of each entry, ``kind``
+    (unless it has length 1: one coefficient set) its coefficient slot
     (type pair; point-point pairs, which interact within the pair cutoff, in
     the second half of the slots).  Entries past the arrays' length are
     counted, not written: the caller grows them and builds again.  A rod pair
@@ -66,6 +67,7 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
             uy[i] = math.sin(btheta[line[i]])
     nt1 = cut.shape[0]
     cap = len(partner)
+    typed = len(kind) > 1                # else one coefficient set: no slot per entry
     nmax = 0
     for i in range(nlocal):
         nmax = max(nmax, numneigh[i])
@@ -154,7 +156,8 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
                 for e in range(c):
                     k = count[ctier[e]]
                     partner[k] = cand[e]
-                    kind[k] = cslot[e]
+                    if typed:
+                        kind[k] = cslot[e]
                     count[ctier[e]] = k + 1
     if nlocal:
         start[dfirst[nlocal - 1] + dnum[nlocal - 1]] = nent

@@ -13,7 +13,7 @@ from ..errors import DemError
 from ..force import Pair
 from ..jit import HEAD, PAIRS, register_warmup
 from ..kernels import line_lj as kernel
-from ..kernels import line_lj_sublist as sublist
+from .line_lj_sublist import SubPairList
 from ..registry import register
 
 
@@ -36,7 +36,7 @@ class PairLineLJ(Pair):
             raise DemError("Illegal pair_style line/lj cutoff: must be > 0")
         self.out = np.zeros(4)
         self._counted = None     # neighbor build the sub-particle counts are for
-        self._listed = None      # neighbor build the sub-particle pair list is for
+        self.sublist = SubPairList()
 
     def allocate(self, n):
         self.subsize = np.zeros(n)
@@ -121,87 +121,10 @@ class PairLineLJ(Pair):
                 not nb.drift * (1.0 + 1e-9) + 1e-12 < nb.skin_seg:
             self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
         else:
-            self._compute_listed()
+            self.sublist.compute(self)
         if eflag:
             self.eng_vdwl = self.out[0]
             self.virial[:] = self.out[1:4]
-
-    def _compute_listed(self):
-        sim = self.sim
-        atom, nb = sim.atom, sim.neighbor
-        nall = atom.nall
-        if self._listed != (nb.ncalls, nall):
-            self._build_listed(nall)
-        lst = self._lists
-        nrod = nall if sim.force.newton_pair else atom.nlocal
-        fn = sublist.compute_uniform if lst["uniform"] else sublist.compute_typed
-        tier = sublist.tier_needed(nb.drift, nb.skin_seg)
-        fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
-           nall, nrod, *self._subparticles(nall), lst["sfx"], lst["sfy"], lst["start"],
-           lst["tier_end"], tier, lst["partner"], lst["kind"], *lst["coeffs"])
-        if lst["nres"]:
-            skip = np.full_like(self.cutsub, np.inf)
-            kernel.compute(atom.x, atom.f, atom.torque, atom.line, atom.avec.length,
-                           atom.avec.theta, atom.type, atom.nlocal, nall, lst["resid"],
-                           lst["resid_first"], lst["resid_num"], sim.force.newton_pair,
-                           self.cutsq, self.cutsubsq, self.epsilon, self.sigma, False,
-                           self.out, *self._subparticles(nall), lst["resid_segd2"], skip,
-                           self.vatom)
-
-    def _coefficient_slots(self, nall):
-        """(csq, term1, term2) per slot of the list's ``kind``, or one slot
-        when every pair that can occur on this rank has the same values (one
-        type, say): then the kernel reads no slot per term."""
-        atom = self.sim.atom
-        csq, term1, term2 = sublist.coefficient_slots(self.cutsq, self.cutsubsq,
-                                                      self.epsilon, self.sigma)
-        nt1 = self.cutsq.shape[0]
-        types = np.flatnonzero(np.bincount(atom.type[:nall], minlength=nt1))
-        pairs = (types[:, None] * nt1 + types[None, :]).ravel()
-        if np.any(atom.line[:nall] < 0):
-            pairs = np.concatenate([pairs, nt1 * nt1 + pairs])
-        values = np.stack([csq[pairs], term1[pairs], term2[pairs]])
-        if len(pairs) and np.all(values == values[:, :1]):
-            s = int(pairs[0])
-            return csq[s:s + 1], term1[s:s + 1], term2[s:s + 1]
-        return csq, term1, term2
-
-    def _build_listed(self, nall):
-        """The sub-particle pair list of this neighbor build (grown until it
-        fits), and the residual rod pairs that need the centre test."""
-        sim = self.sim
-        atom, nb = sim.atom, sim.neighbor
-        n = atom.nlocal
-        dnum, dfirst, ox, oy, sx, sy = self._subparticles(nall)
-        old = self._lists if self._listed is not None else {}
-        partner = old.get("partner", np.zeros(1024, np.uint32))
-        kind = old.get("kind", np.zeros(1024, np.int32))
-        nsub = len(sx)
-        nown = int(dfirst[n - 1] + dnum[n - 1]) if n else 0
-        start = np.zeros(nown + 1, np.int64)
-        tier_end = np.zeros((nown, sublist.TIERS), np.int64)
-        resid = np.zeros(max(nb.nneigh, 1), np.int64)
-        rfirst = np.zeros(n, np.int64)
-        rnum = np.zeros(n, np.int64)
-        while True:
-            nent, nres = sublist.build(atom.x, atom.line, atom.avec.length, atom.avec.theta,
-                                       atom.type, n, nall, nb.neigh, nb.firstneigh,
-                                       nb.numneigh, self.cut, self.cutsub, nb.skin_seg,
-                                       dnum, dfirst, ox, oy, sx, sy, start, tier_end,
-                                       partner, kind,
-                                       resid, rfirst, rnum)
-            if nent < len(partner):
-                break
-            partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
-            kind = np.zeros(len(partner), np.int32)
-        coeffs = self._coefficient_slots(nall)
-        self._lists = {"partner": partner, "kind": kind, "start": start,
-                       "tier_end": tier_end, "nres": nres,
-                       "resid": resid, "resid_first": rfirst, "resid_num": rnum,
-                       "resid_segd2": np.zeros(max(nres, 1)),
-                       "uniform": len(coeffs[0]) == 1, "coeffs": coeffs,
-                       "sfx": np.zeros(nsub), "sfy": np.zeros(nsub)}
-        self._listed = (nb.ncalls, nall)
 
     def _subparticles(self, nall):
         """Counts and buffers of the sub-particles, made anew only after a
