@@ -11,7 +11,7 @@ from lammps_ref import have_lmp, mpirun_path, read_dump, read_thermo, run_lmp
 from scenes import run_dem2d
 from tools import rodgen
 
-RANKS = [1, 2] if mpirun_path() else [1]
+RANKS = [1, 2, 3] if mpirun_path() else [1]
 
 
 def write_mixed(path):
@@ -137,7 +137,7 @@ def test_mixed_scene_matches_lammps(work, cut):
     ref = read_dump(str(work / f"lmp{cut}.dump"))[400]["data"]
     ref_thermo = read_thermo(str(work / f"lmp{cut}.log"))[0]
     assert np.abs(ref[:, 5:8]).max() > 0.1            # the scene interacts
-    for nprocs, newton in [(n, "") for n in RANKS] + [(RANKS[-1], "newton off")]:
+    for nprocs, newton in [(n, "") for n in RANKS] + [(min(RANKS[-1], 2), "newton off")]:
         name = f"{cut}.{nprocs}.{bool(newton)}"
         run_dem2d(SCRIPT.format(cut=cut, newton=newton, dump=f"{name}.dump"), str(work),
                   nprocs=nprocs, args=("-log", f"{name}.log"))
