@@ -120,12 +120,26 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual
     sim.close()
 
 
-def test_without_a_distance_check_the_rod_pair_kernel_runs(work):
-    """``check no``: nothing bounds how far rods moved, so the list is not used."""
+def test_without_a_distance_check_all_tiers_are_read(work):
+    """``delay``: no check between builds, so the drift is unknown; the list
+    is read whole and still gives the rod-pair kernel's forces."""
+    from dem2d.kernels import line_lj, line_lj_sublist
     sim = _sim(work, 20.0, 0)
-    sim.input.one("neigh_modify delay 0 every 5 check no")
-    sim.input.one("run 3")
-    assert sim.neighbor.drift == np.inf and sim.force.pair.sublist.key is None
+    sim.input.one("neigh_modify delay 50 every 1 check yes")
+    sim.input.one("run 30")
+    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
+    assert nb.drift == np.inf and pair.sublist.key == (nb.ncalls, atom.nall)
+    assert line_lj_sublist.tier_needed(nb.drift, nb.skin_seg) == line_lj_sublist.TIERS - 1
+    out = []
+    for fn in (lambda: pair.compute(False),
+               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
+                                  drift=np.inf)):
+        atom.f[:] = 0.0
+        atom.torque[:] = 0.0
+        fn()
+        out.append(np.concatenate([atom.f[:atom.nall].ravel(), atom.torque[:atom.nall]]))
+    assert np.abs(out[1]).max() > 0.1
+    assert np.abs(out[0] - out[1]).max() <= 1e-12 * np.abs(out[1]).max()
     sim.close()
 
 

@@ -6,6 +6,8 @@ between sub-particles, the sub-particle cutoff [distance] and the optional
 centre-to-centre cutoff [distance] (default: the global one).
 """
 
+import math
+
 import numpy as np
 
 from ..args import number
@@ -112,13 +114,15 @@ class PairLineLJ(Pair):
 
     def compute(self, eflag):
         """The sub-particle pair list on plain steps; the rod-pair kernel when
-        energy or a per-rod virial is tallied, or when the list may have
-        missed a term (no distance check this step: ``neigh_modify every
-        N check no``, ``delay``, ``once``)."""
+        energy or a per-rod virial is tallied.  A step without a distance
+        check (``neigh_modify delay``, ``every N``, ``check no``, ``once``)
+        reads all of the list's tiers: the list then holds every term under
+        the same bound the pruned rod-pair list relies on (no rod end moved
+        more than half the segment skin since the build)."""
         atom = self.sim.atom
         nb = self.sim.neighbor
-        if eflag or self.vatom.shape[0] or not nb.track_segments or \
-                not nb.drift * (1.0 + 1e-9) + 1e-12 < nb.skin_seg:
+        beyond = math.isfinite(nb.drift) and nb.drift * (1.0 + 1e-9) + 1e-12 >= nb.skin_seg
+        if eflag or self.vatom.shape[0] or not nb.track_segments or beyond:
             self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
         else:
             self.sublist.compute(self)
