@@ -85,6 +85,27 @@ def _sim(work, cut, steps):
     return sim
 
 
+def assert_list_gives_rod_pair_forces(sim):
+    """pair.compute on a plain step (forced to build its list anew, so that
+    the list path is seen to run) gives the rod-pair kernel's forces and
+    torques on every listed rod pair, to 1e-12 of the largest of each."""
+    from dem2d.kernels import line_lj
+    pair, atom = sim.force.pair, sim.atom
+    pair.sublist.key = None
+    out = []
+    for fn in (lambda: pair.compute(False),
+               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
+                                  drift=np.inf)):
+        atom.f[:] = 0.0
+        atom.torque[:] = 0.0
+        fn()
+        out.append((atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()))
+    assert pair.sublist.key == (sim.neighbor.ncalls, atom.nall)      # the list ran
+    for got, ref in zip(*out):
+        assert np.abs(ref).max() > 0.1
+        assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+
+
 @pytest.mark.parametrize("cut, residual", [(20.0, False), (8.0, True)])
 def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual):
     """At several points of the run (so at several drifts since the build,
@@ -97,20 +118,7 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual
         sim.input.one("run 60")
         assert nb.drift <= nb.skin_seg
         tiers.add(line_lj_sublist.tier_needed(nb.drift, nb.skin_seg))
-        out = {}
-        for name in ("list", "rods"):
-            atom.f[:] = 0.0
-            atom.torque[:] = 0.0
-            if name == "list":
-                pair.compute(False)
-            else:
-                pair._call(line_lj.compute, atom.nlocal, atom.nall, False, drift=np.inf)
-            out[name] = atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()
-        assert pair.sublist.key == (nb.ncalls, atom.nall)       # the list path ran
-        (f0, t0), (f1, t1) = out["rods"], out["list"]
-        assert np.abs(f0).max() > 0.1 and np.abs(t0).max() > 0.1
-        assert np.abs(f1 - f0).max() <= 1e-12 * np.abs(f0).max()
-        assert np.abs(t1 - t0).max() <= 1e-12 * np.abs(t0).max()
+        assert_list_gives_rod_pair_forces(sim)
     assert len(tiers) >= 2
     lst = pair.sublist
     assert len(lst.coeffs[0]) > 1 and len(lst.kind) == len(lst.partner)   # per-term slots
@@ -123,23 +131,14 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual
 def test_without_a_distance_check_all_tiers_are_read(work):
     """``delay``: no check between builds, so the drift is unknown; the list
     is read whole and still gives the rod-pair kernel's forces."""
-    from dem2d.kernels import line_lj, line_lj_sublist
+    from dem2d.kernels import line_lj_sublist
     sim = _sim(work, 20.0, 0)
     sim.input.one("neigh_modify delay 50 every 1 check yes")
     sim.input.one("run 30")
-    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
-    assert nb.drift == np.inf and pair.sublist.key == (nb.ncalls, atom.nall)
+    nb = sim.neighbor
+    assert nb.drift == np.inf
     assert line_lj_sublist.tier_needed(nb.drift, nb.skin_seg) == line_lj_sublist.TIERS - 1
-    out = []
-    for fn in (lambda: pair.compute(False),
-               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
-                                  drift=np.inf)):
-        atom.f[:] = 0.0
-        atom.torque[:] = 0.0
-        fn()
-        out.append(np.concatenate([atom.f[:atom.nall].ravel(), atom.torque[:atom.nall]]))
-    assert np.abs(out[1]).max() > 0.1
-    assert np.abs(out[0] - out[1]).max() <= 1e-12 * np.abs(out[1]).max()
+    assert_list_gives_rod_pair_forces(sim)
     sim.close()
 
 
@@ -170,7 +169,6 @@ def test_one_type_of_rods_stores_no_slot_per_term(tmp_path):
     the forces are still the rod-pair kernel's."""
     from mpi4py import MPI
     from dem2d import styles  # noqa: F401
-    from dem2d.kernels import line_lj
     from dem2d.simulation import Simulation
     from scenes import LJ_SCRIPT, jittered_rods, write_scene
     write_scene(str(tmp_path / "data.rods"), jittered_rods(12, 16, 5.0, 0.45, seed=4),
@@ -180,16 +178,7 @@ def test_one_type_of_rods_stores_no_slot_per_term(tmp_path):
                             dump_every=1000, dump=tmp_path / "d.dump", steps=100)
     for line in text.splitlines():
         sim.input.one(line)
-    pair, atom = sim.force.pair, sim.atom
-    assert len(pair.sublist.kind) == 1 and len(pair.sublist.coeffs[0]) == 1
-    forces = []
-    for fn in (lambda: pair.compute(False),
-               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
-                                  drift=np.inf)):
-        atom.f[:] = 0.0
-        atom.torque[:] = 0.0
-        fn()
-        forces.append(np.concatenate([atom.f[:atom.nall].ravel(), atom.torque[:atom.nall]]))
-    assert np.abs(forces[1]).max() > 0.1
-    assert np.abs(forces[0] - forces[1]).max() <= 1e-12 * np.abs(forces[1]).max()
+    lst = sim.force.pair.sublist
+    assert len(lst.kind) == 1 and len(lst.coeffs[0]) == 1
+    assert_list_gives_rod_pair_forces(sim)
     sim.close()
