@@ -31,7 +31,7 @@ from numba import njit
 from .gran_contact import KN, ZETA, dissipative, elastic
 from .restitution import approach_mass, inv_inertia
 from .sweep import DEEP, passed_through, step_motion
-from .tally import apply_pair, tally_energy_virial, tally_vatom
+from .tally import tally_energy_virial, tally_vatom
 
 # slots of the pair kernel's out array after energy and virial (out[0:4], tally.py)
 OUT_NOVERLAP, OUT_MAXOVER = 4, 5
@@ -318,7 +318,19 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                     for k in range(4):
                         hact[4 * jj + k] = 0
                 continue
-            scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, tqj, newton, nlocal)
+            # tally.apply_pair written out: inlined into this kernel, it kept
+            # an atomic reference count pair on f and torque around every
+            # pair (Numba's pruning gives up on a function this size), 12% of
+            # the kernel's time on a pile
+            f[i, 0] += fxp
+            f[i, 1] += fyp
+            torque[i] += tqi
+            scale = 0.5
+            if newton or j < nlocal:
+                f[j, 0] -= fxp
+                f[j, 1] -= fyp
+                torque[j] += tqj
+                scale = 1.0
             if eflag:
                 tally_energy_virial(out, scale, epair, dxc, dyc, fxp, fyp)
             tally_vatom(vatom, i, j, dxc, dyc, fxp, fyp, newton, nlocal)
