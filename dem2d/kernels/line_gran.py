@@ -40,12 +40,13 @@ NOUT = 6
 
 @njit(cache=True, error_model="numpy", inline="always")
 def _closest(px, py, qx, qy, ex, ey, ee):
-    """Closest point to P on the segment Q + t E, t in [0, 1]."""
+    """Closest point to P on the segment Q + t E, t in [0, 1].
+
+    The clamp is min/max, not branches: which end (if any) is closest is
+    unpredictable from pair to pair, and a mispredicted branch costs more
+    than the arithmetic."""
     t = ((px - qx) * ex + (py - qy) * ey) / ee
-    if t < 0.0:
-        t = 0.0
-    elif t > 1.0:
-        t = 1.0
+    t = min(max(t, 0.0), 1.0)
     return qx + t * ex, qy + t * ey
 
 
@@ -60,8 +61,9 @@ def _crossing(a, b):
     o2 = ex * (b[1, 1] - a[0, 1]) - ey * (b[1, 0] - a[0, 0])
     o3 = gx * (a[0, 1] - b[0, 1]) - gy * (a[0, 0] - b[0, 0])
     o4 = gx * (a[1, 1] - b[0, 1]) - gy * (a[1, 0] - b[0, 0])
-    return ((o1 > 0.0 and o2 < 0.0) or (o1 < 0.0 and o2 > 0.0)) and \
-        ((o3 > 0.0 and o4 < 0.0) or (o3 < 0.0 and o4 > 0.0))
+    # & and | (no short-circuit branches): the test is cheap, a mispredict is not
+    return (((o1 > 0.0) & (o2 < 0.0)) | ((o1 < 0.0) & (o2 > 0.0))) & \
+        (((o3 > 0.0) & (o4 < 0.0)) | ((o3 < 0.0) & (o4 > 0.0)))
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -104,7 +106,7 @@ def vertex_segment(a, b, k, phivv):
 def term_weight(vvsum, phi):
     """Damping and friction weight of a vertex-segment term, in [0, 1]."""
     w = 1.0 - 0.5 * vvsum / phi
-    return 0.0 if w < 0.0 else (1.0 if w > 1.0 else w)
+    return min(max(w, 0.0), 1.0)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -282,8 +284,7 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                 phi, fel, poly = elastic(delta, model, kn, sqrt_reff)
                 epair += phi
                 noverlap += 1
-                if delta / rsum > maxover:
-                    maxover = delta / rsum
+                maxover = max(maxover, delta / rsum)
                 w = term_weight(vvsum, phi)
                 cx, cy, vhx, vhy = contact_motion(pix, piy, nx, ny, ri, delta, v, omega,
                                                   i, j, xi, yi, xj, yj)
