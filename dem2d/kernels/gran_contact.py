@@ -138,15 +138,14 @@ def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, histor
         if vt > 0.0:
             return fdamp, -ft * vtx / vt, -ft * vty / vt, sx, sy
         return fdamp, 0.0, 0.0, sx, sy
-    # Cundall-Strack spring: rotate into the current tangent plane (keep |s|)
+    # Cundall-Strack spring: rotate into the current tangent plane (keep |s|);
+    # in 2D that plane is the line t = (-ny, nx), so the rotated spring is
+    # |s| t signed as s.t (one square root, no division; zero if s is normal)
     s0 = math.sqrt(sx * sx + sy * sy)
-    sn = sx * nx + sy * ny
-    rx = sx - sn * nx
-    ry = sy - sn * ny
-    r = math.sqrt(rx * rx + ry * ry)
-    if r > 0.0:
-        rx *= s0 / r
-        ry *= s0 / r
+    st = sy * nx - sx * ny
+    ws = math.copysign(s0, st) if st != 0.0 else 0.0
+    rx = -ws * ny
+    ry = ws * nx
     # stored: w = sqrt(poly) xi, so the spring energy is kt |w|^2 / 2 at any
     # overlap and the force -kt sqrt(poly) w; hooke: poly = 1, w = xi
     root = math.sqrt(poly)
