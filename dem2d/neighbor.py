@@ -57,6 +57,8 @@ class Neighbor:
         self.cutneighmax = -1.0       # known at init
         self.rotation = False
         self.skin_seg = self.skin     # segment skin, set at init
+        self._bins = None             # bin sort buffers, reused between builds
+        self._cand = np.zeros(0, np.int64)   # one row's centre-cutoff survivors
 
     def restart_settings(self) -> dict:
         """What the lists were built with, for a restart file: an exact
@@ -252,8 +254,9 @@ class Neighbor:
             self.nneigh = 0
             return
         if nall:
-            lo = x.min(axis=0) - 1e-9
-            span = x.max(axis=0) - lo + 1e-9
+            lo, hi = kn.bounds(x, nall)
+            lo -= 1e-9
+            span = hi - lo + 1e-9
         else:
             lo, span = np.zeros(2), np.ones(2)
         binsize = max(self.cutneighmax, 1e-9) if self.style == "bin" else \
@@ -263,24 +266,40 @@ class Neighbor:
         while nb[0] * nb[1] > 4 * nall + 64:
             binsize *= 2.0
             nb = np.maximum(np.ceil(span / binsize).astype(np.int64), 1)
-        head, nxt = kn.bin_atoms(x, nall, lo, binsize, nb[0], nb[1])
+        bins = self._bin_buffers(nall, int(nb[0] * nb[1]))
+        full = kn.bin_atoms(x, atom.tag, nall, lo, binsize, nb[0], nb[1], *bins)
+        if len(self._cand) < 9 * full:
+            self._cand = np.zeros(9 * full, np.int64)
         ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall)
         while True:
             if self.track_segments and len(self.segd2) != len(self.neigh):
                 self.segd2 = np.zeros(len(self.neigh))
-            need = kn.build_half(x, atom.tag, atom.type, atom.molecule, atom.mask,
-                                 n, nall, self.cutneighsq, head, nxt, lo, binsize,
-                                 nb[0], nb[1], self.newton, self.exclude_mol_bits,
-                                 self.exclude_type, ends, self.cutsegsq,
-                                 self.neigh, self.numneigh, self.firstneigh, self.segd2)
+            need = kn.build_half(x, atom.tag, atom.type, atom.molecule, atom.mask, n,
+                                 self.cutneighsq, self.cutneighmax ** 2, *bins,
+                                 nb[0], nb[1], self.newton,
+                                 self.exclude_mol_bits, self.exclude_type, ends,
+                                 self.cutsegsq, self._cand, self.neigh, self.numneigh,
+                                 self.firstneigh, self.segd2)
             if need <= len(self.neigh):
                 break
             self.neigh = np.zeros(int(need * 1.2) + 1024, np.int64)
         self.nneigh = need
+
+    def _bin_buffers(self, nall, nbin):
+        """The bin sort's arrays (atombin, binstart, order, xb, tagb),
+        kept between builds and grown by a quarter when too small."""
+        b = self._bins
+        if b is None or len(b[0]) < nall or len(b[1]) < nbin + 1:
+            na, nbn = nall + nall // 4 + 64, nbin + nbin // 4 + 65
+            b = self._bins = (np.zeros(na, np.int64), np.zeros(nbn, np.int64),
+                              np.zeros(na, np.int64), np.zeros((na, 2)),
+                              np.zeros(na, np.int64))
+        return b
 
     def total_neighbors(self):
         return int(self.sim.world.allreduce(int(self.nneigh)))
 
     def memory_usage(self):
         return (self.neigh.nbytes + self.numneigh.nbytes + self.firstneigh.nbytes
-                + self.segd2.nbytes)
+                + self.segd2.nbytes + self._cand.nbytes
+                + sum(a.nbytes for a in self._bins or ()))

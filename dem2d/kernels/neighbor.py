@@ -7,25 +7,57 @@ from .geometry import segment_dist2
 
 
 @njit(cache=True, error_model="numpy")
-def bin_atoms(x, nall, lo, binsize, nbx, nby):
-    """Linked-list bins: head[bin] -> first atom, nxt[atom] -> next atom."""
-    head = np.full(nbx * nby, -1, np.int64)
-    nxt = np.full(nall, -1, np.int64)
-    for i in range(nall - 1, -1, -1):
-        bx = int((x[i, 0] - lo[0]) / binsize)
-        by = int((x[i, 1] - lo[1]) / binsize)
-        bx = min(max(bx, 0), nbx - 1)
-        by = min(max(by, 0), nby - 1)
-        b = by * nbx + bx
-        nxt[i] = head[b]
-        head[b] = i
-    return head, nxt
+def bounds(x, nall):
+    """Lower-left and upper-right corners of the centres x[:nall] (NumPy's
+    min/max along axis 0 of an (n, 2) array is about 20x slower)."""
+    lo = np.empty(2)
+    hi = np.empty(2)
+    lo[0] = hi[0] = x[0, 0]
+    lo[1] = hi[1] = x[0, 1]
+    for i in range(1, nall):
+        lo[0] = min(lo[0], x[i, 0])
+        hi[0] = max(hi[0], x[i, 0])
+        lo[1] = min(lo[1], x[i, 1])
+        hi[1] = max(hi[1], x[i, 1])
+    return lo, hi
 
 
 @njit(cache=True, error_model="numpy")
-def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
-               head, nxt, lo, binsize, nbx, nby, newton, exclude_mol_bits,
-               exclude_type, ends, cutsegsq, neigh, numneigh, firstneigh, segd2):
+def bin_atoms(x, tag, nall, lo, binsize, nbx, nby, atombin, binstart, order, xb,
+              tagb):
+    """Counting sort of the atoms into bins: bin b holds order[binstart[b]:
+    binstart[b + 1]] in increasing index, with their centres, tags and types
+    copied alongside (xb, tagb) so the list build reads them in one
+    stream instead of chasing a linked list through x.  Returns the
+    number of atoms in the fullest bin."""
+    nbin = nbx * nby
+    binstart[:nbin + 1] = 0
+    for i in range(nall):
+        bx = min(max(int((x[i, 0] - lo[0]) / binsize), 0), nbx - 1)
+        by = min(max(int((x[i, 1] - lo[1]) / binsize), 0), nby - 1)
+        b = by * nbx + bx
+        atombin[i] = b
+        binstart[b + 1] += 1
+    for b in range(nbin):
+        binstart[b + 1] += binstart[b]
+    fill = binstart[:nbin].copy()
+    for i in range(nall):
+        k = fill[atombin[i]]
+        fill[atombin[i]] = k + 1
+        order[k] = i
+        xb[k, 0] = x[i, 0]
+        xb[k, 1] = x[i, 1]
+        tagb[k] = tag[i]
+    full = 0
+    for b in range(nbin):
+        full = max(full, binstart[b + 1] - binstart[b])
+    return full
+
+
+@njit(cache=True, error_model="numpy")
+def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atombin,
+               binstart, order, xb, tagb, nbx, nby, newton, exclude_mol_bits,
+               exclude_type, ends, cutsegsq, cand, neigh, numneigh, firstneigh, segd2):
     """Half list: every interacting pair appears once on exactly one rank.
 
     A pair is kept by the rod with the smaller tag (for a rod and its own
@@ -38,58 +70,86 @@ def build_half(x, tag, atype, molecule, mask, nlocal, nall, cutneighsq,
     (never for two point particles, half length 0: they are kept by the centre
     cutoff alone), and, if ``segd2`` is not empty, their squared distance is kept per entry
     (0 where not computed).
+    Each row is built in two passes.  The first scans the 3 x 3 bins around
+    the rod (three runs of consecutive sorted slots, one per row of bins)
+    with two tests and no branch per candidate: centres within the largest
+    cutoff (``cutmaxsq``), tag not smaller; ``cand`` (at least 9 x the
+    fullest bin long) holds the slots that pass.  The second applies the
+    exact rules to those few: the tag tie, the type pair's cutoff,
+    exclusions, and the segment distance, computed only for pairs whose
+    segments' bounding boxes are closer than the cutoff.  The entries and
+    their order are those of a plain loop over the bins.
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
     """
     cap = neigh.shape[0]
+    track = segd2.shape[0] > 0
     n = 0
     for i in range(nlocal):
         firstneigh[i] = n
         xi = x[i, 0]
         yi = x[i, 1]
         ti = atype[i]
-        bx = int((xi - lo[0]) / binsize)
-        by = int((yi - lo[1]) / binsize)
-        bx = min(max(bx, 0), nbx - 1)
-        by = min(max(by, 0), nby - 1)
+        tgi = tag[i]
+        # newton off keeps every owned-ghost pair: no tag filter in pass 1
+        tlo = tgi if newton else -1
+        b = atombin[i]
+        bx = b % nbx
+        by = b // nbx
+        x0 = max(bx - 1, 0)
+        x1 = min(bx + 2, nbx)
+        m = 0
         for sy in range(max(by - 1, 0), min(by + 2, nby)):
-            for sx in range(max(bx - 1, 0), min(bx + 2, nbx)):
-                j = head[sy * nbx + sx]
-                while j >= 0:
-                    if j == i:
-                        keep = False
-                    elif j >= nlocal and not newton:
-                        keep = True
-                    elif tag[j] != tag[i]:
-                        keep = tag[j] > tag[i]
-                    else:
-                        keep = x[j, 1] > yi or (x[j, 1] == yi and x[j, 0] > xi)
-                    if keep:
-                        dx = xi - x[j, 0]
-                        dy = yi - x[j, 1]
-                        tj = atype[j]
-                        ok = dx * dx + dy * dy < cutneighsq[ti, tj] and \
-                            not exclude_type[ti, tj]
-                        d2 = 0.0
-                        # two points (half length 0) are kept by the centre cutoff
-                        if ok and cutsegsq[ti, tj] > 0.0 and \
-                                (ends[i, 4] > 0.0 or ends[j, 4] > 0.0):
-                            d2 = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2],
-                                               ends[i, 3], ends[j, 0], ends[j, 1],
-                                               ends[j, 2], ends[j, 3])
-                            ok = d2 < cutsegsq[ti, tj]
-                        if ok:
-                            if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
-                                    and (mask[i] & exclude_mol_bits) \
-                                    and (mask[j] & exclude_mol_bits):
-                                pass
-                            else:
-                                if n < cap:
-                                    neigh[n] = j
-                                    if segd2.shape[0]:
-                                        segd2[n] = d2
-                                n += 1
-                    j = nxt[j]
+            for k in range(binstart[sy * nbx + x0], binstart[sy * nbx + x1]):
+                dx = xi - xb[k, 0]
+                dy = yi - xb[k, 1]
+                cand[m] = k
+                m += (dx * dx + dy * dy < cutmaxsq) & (tagb[k] >= tlo)
+        hxi0 = min(ends[i, 0], ends[i, 2])
+        hxi1 = max(ends[i, 0], ends[i, 2])
+        hyi0 = min(ends[i, 1], ends[i, 3])
+        hyi1 = max(ends[i, 1], ends[i, 3])
+        for c in range(m):
+            k = cand[c]
+            j = order[k]
+            if j >= nlocal and not newton:
+                pass
+            elif tag[j] == tgi:
+                # j == i has the same position: never kept
+                yj = xb[k, 1]
+                if not (yj > yi or (yj == yi and xb[k, 0] > xi)):
+                    continue
+            elif tag[j] < tgi:
+                continue
+            tj = atype[j]
+            dx = xi - xb[k, 0]
+            dy = yi - xb[k, 1]
+            if not dx * dx + dy * dy < cutneighsq[ti, tj] or exclude_type[ti, tj]:
+                continue
+            d2 = 0.0
+            cs = cutsegsq[ti, tj]
+            # two points (half length 0) are kept by the centre cutoff
+            if cs > 0.0 and (ends[i, 4] > 0.0 or ends[j, 4] > 0.0):
+                # the gap between bounding boxes bounds the segment distance
+                # from below (the margin keeps round-off from deciding)
+                gx = max(min(ends[j, 0], ends[j, 2]) - hxi1,
+                         hxi0 - max(ends[j, 0], ends[j, 2]), 0.0)
+                gy = max(min(ends[j, 1], ends[j, 3]) - hyi1,
+                         hyi0 - max(ends[j, 1], ends[j, 3]), 0.0)
+                if gx * gx + gy * gy >= cs * (1.0 + 1e-12):
+                    continue
+                d2 = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2], ends[i, 3],
+                                   ends[j, 0], ends[j, 1], ends[j, 2], ends[j, 3])
+                if d2 >= cs:
+                    continue
+            if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
+                    and (mask[i] & exclude_mol_bits) and (mask[j] & exclude_mol_bits):
+                continue
+            if n < cap:
+                neigh[n] = j
+                if track:
+                    segd2[n] = d2
+            n += 1
         numneigh[i] = n - firstneigh[i]
     return n
 
