@@ -59,6 +59,7 @@ class Neighbor:
         self.skin_seg = self.skin     # segment skin, set at init
         self._bins = None             # bin sort buffers, reused between builds
         self._cand = np.zeros(0, np.int64)   # one row's centre-cutoff survivors
+        self._pairq = None            # build_half's queue of pairs to measure
 
     def restart_settings(self) -> dict:
         """What the lists were built with, for a restart file: an exact
@@ -270,6 +271,7 @@ class Neighbor:
         full = kn.bin_atoms(x, atom.tag, nall, lo, binsize, nb[0], nb[1], *bins)
         if len(self._cand) < 9 * full:
             self._cand = np.zeros(9 * full, np.int64)
+        queue = self._queue(2 * len(self._cand))
         ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall)
         while True:
             if self.track_segments and len(self.segd2) != len(self.neigh):
@@ -278,8 +280,8 @@ class Neighbor:
                                  self.cutneighsq, self.cutneighmax ** 2, *bins,
                                  nb[0], nb[1], self.newton,
                                  self.exclude_mol_bits, self.exclude_type, ends,
-                                 self.cutsegsq, self._cand, self.neigh, self.numneigh,
-                                 self.firstneigh, self.segd2)
+                                 self.cutsegsq, self._cand, *queue, self.neigh,
+                                 self.numneigh, self.firstneigh, self.segd2)
             if need <= len(self.neigh):
                 break
             self.neigh = np.zeros(int(need * 1.2) + 1024, np.int64)
@@ -296,10 +298,19 @@ class Neighbor:
                               np.zeros(na, np.int64))
         return b
 
+    def _queue(self, need):
+        """The pair queue of build_half (segment ends 8 x room, partner,
+        segment cutoff, distance): a few thousand pairs, reused."""
+        if self._pairq is None or self._pairq[1].shape[0] < need:
+            room = max(need, 4096)
+            self._pairq = (np.zeros((8, room)), np.zeros(room, np.int64),
+                           np.zeros(room), np.zeros(room))
+        return self._pairq
+
     def total_neighbors(self):
         return int(self.sim.world.allreduce(int(self.nneigh)))
 
     def memory_usage(self):
         return (self.neigh.nbytes + self.numneigh.nbytes + self.firstneigh.nbytes
                 + self.segd2.nbytes + self._cand.nbytes
-                + sum(a.nbytes for a in self._bins or ()))
+                + sum(a.nbytes for a in (self._bins or ()) + (self._pairq or ())))

@@ -57,7 +57,8 @@ def bin_atoms(x, tag, nall, lo, binsize, nbx, nby, atombin, binstart, order, xb,
 @njit(cache=True, error_model="numpy")
 def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atombin,
                binstart, order, xb, tagb, nbx, nby, newton, exclude_mol_bits,
-               exclude_type, ends, cutsegsq, cand, neigh, numneigh, firstneigh, segd2):
+               exclude_type, ends, cutsegsq, cand, pend, pj, pcut, pd2, neigh,
+               numneigh, firstneigh, segd2):
     """Half list: every interacting pair appears once on exactly one rank.
 
     A pair is kept by the rod with the smaller tag (for a rod and its own
@@ -70,23 +71,31 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
     (never for two point particles, half length 0: they are kept by the centre
     cutoff alone), and, if ``segd2`` is not empty, their squared distance is kept per entry
     (0 where not computed).
-    Each row is built in two passes.  The first scans the 3 x 3 bins around
-    the rod (three runs of consecutive sorted slots, one per row of bins)
-    with two tests and no branch per candidate: centres within the largest
-    cutoff (``cutmaxsq``), tag not smaller; ``cand`` (at least 9 x the
-    fullest bin long) holds the slots that pass.  The second applies the
-    exact rules to those few: the tag tie, the type pair's cutoff,
-    exclusions, and the segment distance, computed only for pairs whose
-    segments' bounding boxes are closer than the cutoff.  The entries and
-    their order are those of a plain loop over the bins.
+    Each row is built in passes.  The first scans the 3 x 3 bins around the
+    rod (three runs of consecutive sorted slots, one per row of bins) with
+    two tests and no branch per candidate: centres within the largest cutoff
+    (``cutmaxsq``), tag not smaller; ``cand`` (at least 9 x the fullest bin
+    long) holds the slots that pass.  The second applies the exact rules to
+    those few (the tag tie, the type pair's cutoff, exclusions, segments'
+    bounding boxes closer than the segment cutoff) and queues the pairs left,
+    with their segments' ends, in ``pj``, ``pcut`` (segment cutoff, -1: none)
+    and ``pend`` (8 x room).  When the queue might overflow, the segment
+    distances of all queued pairs are computed in one vectorised loop and the
+    rows are written out (``emit_rows``).  The entries and their order are
+    those of a plain loop over the bins.
     Returns the number of entries needed; if it exceeds len(neigh) the caller
     grows ``neigh`` and calls again.
     """
-    cap = neigh.shape[0]
-    track = segd2.shape[0] > 0
+    room = pj.shape[0]
     n = 0
+    q = 0                 # queued pairs of rows row0 .. i - 1
+    row0 = 0
     for i in range(nlocal):
-        firstneigh[i] = n
+        if q + cand.shape[0] > room:
+            n = emit_rows(row0, i, q, pend, pj, pcut, pd2, n, neigh, numneigh,
+                          firstneigh, segd2)
+            q = 0
+            row0 = i
         xi = x[i, 0]
         yi = x[i, 1]
         ti = atype[i]
@@ -126,7 +135,9 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
             dy = yi - xb[k, 1]
             if not dx * dx + dy * dy < cutneighsq[ti, tj] or exclude_type[ti, tj]:
                 continue
-            d2 = 0.0
+            if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
+                    and (mask[i] & exclude_mol_bits) and (mask[j] & exclude_mol_bits):
+                continue
             cs = cutsegsq[ti, tj]
             # two points (half length 0) are kept by the centre cutoff
             if cs > 0.0 and (ends[i, 4] > 0.0 or ends[j, 4] > 0.0):
@@ -138,19 +149,46 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
                          hyi0 - max(ends[j, 1], ends[j, 3]), 0.0)
                 if gx * gx + gy * gy >= cs * (1.0 + 1e-12):
                     continue
-                d2 = segment_dist2(ends[i, 0], ends[i, 1], ends[i, 2], ends[i, 3],
-                                   ends[j, 0], ends[j, 1], ends[j, 2], ends[j, 3])
-                if d2 >= cs:
-                    continue
-            if exclude_mol_bits != 0 and molecule[i] == molecule[j] \
-                    and (mask[i] & exclude_mol_bits) and (mask[j] & exclude_mol_bits):
-                continue
-            if n < cap:
-                neigh[n] = j
-                if track:
-                    segd2[n] = d2
-            n += 1
-        numneigh[i] = n - firstneigh[i]
+            else:
+                cs = -1.0
+            for e in range(4):
+                pend[e, q] = ends[i, e]
+                pend[4 + e, q] = ends[j, e]
+            pj[q] = j
+            pcut[q] = cs
+            q += 1
+        numneigh[i] = q           # end of row i in the queue until emitted
+    return emit_rows(row0, nlocal, q, pend, pj, pcut, pd2, n, neigh, numneigh,
+                     firstneigh, segd2)
+
+
+@njit(cache=True, error_model="numpy")
+def emit_rows(row0, row1, q, pend, pj, pcut, pd2, n, neigh, numneigh, firstneigh,
+              segd2):
+    """Segment distances of the q queued pairs (one branch-free loop over
+    contiguous columns, which the compiler vectorises), then rows row0 ..
+    row1 - 1 appended to the list from entry n: the queued pairs with no
+    segment cutoff or within it.  ``numneigh`` holds each row's end in the
+    queue on entry, its length on return.  Returns the new entry count."""
+    for k in range(q):
+        pd2[k] = segment_dist2(pend[0, k], pend[1, k], pend[2, k], pend[3, k],
+                               pend[4, k], pend[5, k], pend[6, k], pend[7, k])
+    cap = neigh.shape[0]
+    track = segd2.shape[0] > 0
+    start = 0
+    for r in range(row0, row1):
+        end = numneigh[r]
+        firstneigh[r] = n
+        for k in range(start, end):
+            cs = pcut[k]
+            if cs < 0.0 or pd2[k] < cs:
+                if n < cap:
+                    neigh[n] = pj[k]
+                    if track:
+                        segd2[n] = pd2[k] if cs >= 0.0 else 0.0
+                n += 1
+        numneigh[r] = n - firstneigh[r]
+        start = end
     return n
 
 
