@@ -28,6 +28,7 @@ PERATOM = {
 }
 
 CHUNK = 1024
+NO_TAG = 2 ** 62                # "no rod": above every tag (first_nonfinite)
 
 
 class Atom:
@@ -117,19 +118,24 @@ class Atom:
         order of causes: velocity, position or angle, force or torque; None if
         all is finite (collective)."""
         from mpi4py import MPI
+        for what, tag in self.nonfinite_tags(forces):
+            bad = int(self.sim.world.allreduce(tag, op=MPI.MIN))
+            if bad != NO_TAG:
+                return what, bad
+        return None
+
+    def nonfinite_tags(self, forces=True):
+        """[(what, smallest tag of an owned rod with that state non-finite, or
+        NO_TAG)] in the order of causes, on this rank alone."""
         from .kernels.integrate import nonfinite_tag
         from .kernels.neighbor import rod_angles
-        n, none = self.nlocal, 2 ** 62
+        n = self.nlocal
         theta = rod_angles(self.line, self.avec.theta, n)
         checks = [("velocity", self.v, self.omega), ("position", self.x, theta)]
         if forces:
             checks.append(("force or torque", self.f, self.torque))
-        for what, a, b in checks:
-            bad = int(self.sim.world.allreduce(int(nonfinite_tag(a, b, self.tag, n, none)),
-                                               op=MPI.MIN))
-            if bad != none:
-                return what, bad
-        return None
+        return [(what, int(nonfinite_tag(a, b, self.tag, n, NO_TAG)))
+                for what, a, b in checks]
 
     def require_writable(self, what):
         """Writers refuse a system that lost rods unnoticed while lost rods are

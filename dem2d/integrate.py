@@ -4,11 +4,10 @@ import time
 
 from mpi4py import MPI
 
+from .atom import NO_TAG
 from .errors import DemError
 from .files import check_signal
 from .kernels.integrate import nonfinite_tag
-
-BIG_TAG = 2 ** 62
 
 
 def init(sim):
@@ -106,24 +105,44 @@ class Verlet:
             sim.comm.reverse_comm()
             sim.timer.stamp("Comm")
 
-    def check_finite(self, step):
-        """Stop with the step and rod id when a force or torque is NaN or infinite."""
+    def check_finite(self, step, defer=False):
+        """Stop with the step and rod id when a force or torque is NaN or
+        infinite.  With ``defer`` (several ranks, and the next step's rebuild
+        test reduces over them with nothing collective or written before it)
+        this rank only keeps what it found, for that reduction to carry: one
+        collective per step instead of two."""
         sim = self.sim
         atom = sim.atom
-        bad = int(nonfinite_tag(atom.f, atom.torque, atom.tag, atom.nlocal, BIG_TAG))
+        bad = int(nonfinite_tag(atom.f, atom.torque, atom.tag, atom.nlocal, NO_TAG))
+        if defer:
+            sim.update.nonfinite_report = None if bad == NO_TAG else \
+                (step, local_explanation(sim), atom.nonfinite_tags())
+            return
         if sim.nprocs > 1:
             bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
-        if bad != BIG_TAG:
+        if bad != NO_TAG:
             if sim.force.pair is not None:
                 sim.force.pair.explain_nonfinite()
             raise_nonfinite(sim, step)
+
+    def can_defer_check(self, last):
+        """Whether this step's finite-force check can ride on the next step's
+        rebuild test: several ranks, a next step in this run, a distance check
+        then, and no output or fix that could write or reduce in between."""
+        sim = self.sim
+        return (sim.nprocs > 1 and not last and sim.neighbor.checks_next_step()
+                and not sim.output.due(sim.update.ntimestep)
+                and all(getattr(f, "local_hooks", False)
+                        for hook in ("final_integrate", "end_of_step")
+                        for f in sim.modify.lists[hook]))
 
     def run(self, nsteps):
         sim = self.sim
         update, modify, timer = sim.update, sim.modify, sim.timer
         comm, neighbor, domain = sim.comm, sim.neighbor, sim.domain
         atom = sim.atom
-        for _ in range(nsteps):
+        update.nonfinite_report = None
+        for k in range(nsteps):
             if update.halt is not None:     # a fix halt fired on the last step
                 break
             check_signal()                  # a SIGTERM swallowed by a finalizer
@@ -151,7 +170,7 @@ class Verlet:
                 timer.stamp("Comm")
             self.force_compute(step)
             modify.call("post_force")
-            self.check_finite(step)
+            self.check_finite(step, self.can_defer_check(k == nsteps - 1))
             modify.call("final_integrate")
             modify.call("end_of_step")
             timer.stamp("Modify")
@@ -162,6 +181,39 @@ class Verlet:
         from .timing import run_summary
         sim = self.sim
         run_summary(sim, self.ncalls0, self.ndanger0)
+
+
+def local_explanation(sim):
+    """The pair style's reason for a non-finite force found on this rank
+    alone (its ``explain_nonfinite`` reduces over ``sim.world``: here a world
+    of one rank), as the error message, or None."""
+    pair = sim.force.pair
+    if pair is None:
+        return None
+    world = sim.world
+    sim.world = MPI.COMM_SELF
+    try:
+        pair.explain_nonfinite()
+    except DemError as err:
+        return err.message
+    finally:
+        sim.world = world
+    return None
+
+
+def raise_reported_nonfinite(sim):
+    """The error of a deferred finite-force check that some rank reported
+    (collective): the same message the check would have raised at its step."""
+    reports = [r for r in sim.world.allgather(sim.update.nonfinite_report) if r]
+    step = reports[0][0]
+    why = [r[1] for r in reports if r[1]]
+    if why:
+        raise DemError(why[0])
+    for c, (what, _) in enumerate(reports[0][2]):
+        tag = min(r[2][c][1] for r in reports)
+        if tag != NO_TAG:
+            raise DemError(f"Non-finite {what} on atom {tag} at step {step}")
+    raise DemError(f"Non-finite state at step {step}")
 
 
 def raise_nonfinite(sim, step):

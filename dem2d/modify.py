@@ -32,6 +32,9 @@ class Fix:
     extvector = None                # vector extensive, if it differs from the scalar
     extlist = None                  # per-element extensive flags (LAMMPS's extlist)
     per_atom = False    # per-rod state carried through Atom.extra (Modify registers it)
+    # its final_integrate / end_of_step touch this rank's rods only: no
+    # message, no output, no error (a finite-force check may be deferred past it)
+    local_hooks = False
 
     def __init__(self, sim: Simulation, fid: str, group: str, args: Sequence[str]):
         self.sim = sim

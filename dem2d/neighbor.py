@@ -195,6 +195,12 @@ class Neighbor:
             return self.check_distance()
         return False
 
+    def checks_next_step(self):
+        """Whether the next decide() reduces the rebuild test over the ranks."""
+        ago = self.ago + 1
+        return (not self.force_next and self.dist_check and not self.once
+                and ago >= self.delay and ago % self.every == 0)
+
     def check_distance(self):
         atom = self.sim.atom
         n = atom.nlocal
@@ -206,7 +212,13 @@ class Neighbor:
             # images of rods moved with the box: the pair budget shrinks
             skin, skin_seg = max(skin - dbox, 0.0), max(skin_seg - dbox, 0.0)
         if self.sim.nprocs > 1:
-            dcen, dend = self.sim.comm.allreduce_max((dcen, dend))
+            # with a finite-force check of the last step deferred to here
+            # (integrate): whether any rank found a non-finite force
+            report = float(self.sim.update.nonfinite_report is not None)
+            dcen, dend, report = self.sim.comm.allreduce_max((dcen, dend, report))
+            if report:
+                from .integrate import raise_reported_nonfinite
+                raise_reported_nonfinite(self.sim)
         if not math.isfinite(dend):
             from .integrate import raise_nonfinite
             raise_nonfinite(self.sim, self.sim.update.ntimestep)

@@ -311,10 +311,14 @@ class Output:
         if self.sim.update.laststep == step:
             self.thermo.footer()
 
+    def due(self, step):
+        """Whether ``write(step)`` writes anything (thermo, a dump, a restart)."""
+        return (self.thermo_step(step) and step != self.sim.update.firststep) or \
+            any(d.due(step) for d in self.dumps.values()) or \
+            (self.restart is not None and self.restart.due(step))
+
     def write(self, step):
-        due = self.thermo_step(step) and step != self.sim.update.firststep
-        if due or any(d.due(step) for d in self.dumps.values()) or \
-                (self.restart is not None and self.restart.due(step)):
+        if self.due(step):
             self.thermo.check_lost()        # before any output of this step
         wrote = False
         for dump in self.dumps.values():

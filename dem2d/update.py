@@ -19,6 +19,7 @@ class Update:
         self.eflag_step = -1
         self.vflag_atom_step = -1   # last step whose forces tallied the per-rod virial
         self.halt = None            # "soft" or "continue" once a fix halt fired
+        self.nonfinite_report = None    # a deferred finite-force check's finding (integrate)
         self.first_run = True
         self.cpu_start = MPI.Wtime()
         self._last_cpu = (0.0, 0)

@@ -97,11 +97,12 @@ def _messages(work, nprocs, steps):
 
 @pytest.mark.parametrize("nprocs, p2p", [(2, 2), (3, 4)])
 def test_messages_per_step(scene, nprocs, p2p):
-    """Per step and rank: the forward and the reverse ghost exchange and two
-    reductions (the rebuild test, the finite-force check).  On 2 ranks both
+    """Per step and rank: the forward and the reverse ghost exchange and one
+    reduction (the rebuild test, carrying the finite-force check of the step
+    before: LAMMPS makes one too).  On 2 ranks both
     neighbours along x are the same rank, so each exchange is one message,
     not one per direction (LAMMPS sends two)."""
     short, long = _messages(scene, nprocs, 10), _messages(scene, nprocs, 30)
     for (p0, c0), (p1, c1) in zip(short, long):
         assert (p1 - p0) / 20 == p2p
-        assert (c1 - c0) / 20 == 2
+        assert (c1 - c0) / 20 == 1

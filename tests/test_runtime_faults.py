@@ -120,3 +120,32 @@ def test_dangerous_builds_are_counted(tmp_path):
     assert proc.returncode == 0, proc.stderr
     line = [l for l in proc.stdout.splitlines() if l.startswith("Dangerous builds")][0]
     assert int(line.split("=")[1]) > 0
+
+
+@pytest.mark.skipif(mpirun_path() is None, reason="no mpirun")
+@pytest.mark.parametrize("thermo", [10, 5])
+def test_nonfinite_force_mid_run_same_error_on_one_and_two_ranks(tmp_path, thermo):
+    """Gravity on rod 2 alone (the rank of x >= 10 on 2 ranks) turns infinite
+    at step 25.  With thermo 10 nothing is written at step 25, so on 2 ranks
+    the check rides on step 26's rebuild test (one collective per step); with
+    thermo 5 step 25 has output and is checked at once.  Either way: the
+    error names step 25 and rod 2, once, and nothing after step 20 (or 20, 25's
+    thermo is not reached) is printed."""
+    grav = ("group two id 2\nvariable g equal 10^(200*(step>=25))*10^(200*(step>=25))\n"
+            "fix 2 two gravity v_g vector 0 -1 0")
+    (tmp_path / "in.run").write_text(script(extra=grav).replace("thermo 10",
+                                                                f"thermo {thermo}"))
+    (tmp_path / "data.rods").write_text(FLYING)
+    env = dict(os.environ, PYTHONPATH=ROOT)
+    for nprocs in (1, 2):
+        proc = subprocess.run([mpirun_path(), "-np", str(nprocs), sys.executable, "-m",
+                               "dem2d", "in.run", "-log", "none"], cwd=tmp_path,
+                              capture_output=True, text=True, env=env, timeout=120)
+        text = proc.stdout + proc.stderr
+        assert proc.returncode != 0, text
+        errors = [l for l in text.splitlines() if l.startswith("ERROR")]
+        assert errors == ["ERROR: Non-finite force or torque on atom 2 at step 25 "
+                          "(in.run:13)"], text
+        steps = [int(l.split()[0]) for l in proc.stdout.splitlines()
+                 if l.strip() and l.split()[0].isdigit()]
+        assert steps[-1] == 20 and "Traceback" not in text, text

@@ -16,6 +16,7 @@ from ..registry import register
 class FixNVE(Fix):
     hooks = ("initial_integrate", "final_integrate")
     time_integrate = True
+    local_hooks = True
 
     def __init__(self, sim, fid, group, args):
         super().__init__(sim, fid, group, args)
