@@ -312,7 +312,10 @@ class Comm:
             for hop in range(need):
                 new = []
                 for sign, cand in ((-1, cand_lo), (+1, cand_hi)):
-                    xd = dom.owner_coords(atom.x[cand])[:, d]
+                    # one column, not the (n, 2) rows (5x cheaper), unless
+                    # a tilted box needs both coordinates for its lamda
+                    xd = dom.owner_coords(atom.x[cand])[:, d] if dom.triclinic \
+                        else atom.x[cand, d]
                     if sign < 0:
                         sel = cand[xd < self.sublo[d] + c]
                         edge, dest, src = at_lo, lo_proc, hi_proc
