@@ -174,8 +174,10 @@ class Pair:
     def report_overlaps(self) -> None:
         """At run setup: say how the rods overlap (granular styles)."""
 
-    def explain_nonfinite(self) -> None:
-        """Before a non-finite force error: print what the style knows about it."""
+    def explain_nonfinite(self, comm) -> None:
+        """Before a non-finite force error: raise what the style knows about
+        it.  ``comm``: the ranks that call it together (the world, or this
+        rank alone when a deferred check reports what it found)."""
 
     def contacts(self, groupbit: int) -> np.ndarray:
         """Rows of compute contact/local for this rank's touching pairs."""

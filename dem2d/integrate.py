@@ -122,7 +122,7 @@ class Verlet:
             bad = sim.comm.allreduce_scalar(bad, MPI.MIN)
         if bad != NO_TAG:
             if sim.force.pair is not None:
-                sim.force.pair.explain_nonfinite()
+                sim.force.pair.explain_nonfinite(sim.world)
             raise_nonfinite(sim, step)
 
     def can_defer_check(self, last):
@@ -185,19 +185,14 @@ class Verlet:
 
 def local_explanation(sim):
     """The pair style's reason for a non-finite force found on this rank
-    alone (its ``explain_nonfinite`` reduces over ``sim.world``: here a world
-    of one rank), as the error message, or None."""
+    alone, as the error message, or None."""
     pair = sim.force.pair
     if pair is None:
         return None
-    world = sim.world
-    sim.world = MPI.COMM_SELF
     try:
-        pair.explain_nonfinite()
+        pair.explain_nonfinite(MPI.COMM_SELF)
     except DemError as err:
         return err.message
-    finally:
-        sim.world = world
     return None
 
 

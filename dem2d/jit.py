@@ -106,7 +106,7 @@ def compile_kernels(sim):
                     inner.input.one(line)
                 for fix in inner.atom.extra:      # per-rod state packing kernels
                     fix.pack_restart()
-                inner.force.pair.explain_nonfinite()   # kernels of the error path
+                inner.force.pair.explain_nonfinite(inner.world)   # the error path
                 inner.close()
     sim.world.Barrier()
 

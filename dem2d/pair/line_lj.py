@@ -162,9 +162,9 @@ class PairLineLJ(Pair):
            eflag, self.out, *self._subparticles(nall), segd2, self.skip_threshold(drift),
            self.vatom)
 
-    def explain_nonfinite(self):
-        """Called on every rank when a force came out NaN or infinite: the
-        line/lj cause is two sub-particles at zero distance."""
+    def explain_nonfinite(self, comm):
+        """The line/lj cause of a NaN or infinite force: two sub-particles at
+        zero distance (on any rank of ``comm``)."""
         from mpi4py import MPI
         sim = self.sim
         atom, nb = sim.atom, sim.neighbor
@@ -172,7 +172,7 @@ class PairLineLJ(Pair):
         n = kernel.zero_distance_terms(atom.x, atom.type, atom.nlocal, nb.neigh,
                                        nb.firstneigh, nb.numneigh, self.cutsq, dnum,
                                        dfirst, sx, sy)
-        if sim.world.allreduce(int(n), op=MPI.SUM):
+        if comm.allreduce(int(n), op=MPI.SUM):
             raise DemError("Two line/lj sub-particles are at zero distance at step "
                            f"{sim.update.ntimestep}")
 
