@@ -26,7 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .tally import apply_pair, tally_energy_virial, tally_vatom
+from .tally import tally_energy_virial, tally_vatom
 
 PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
 
@@ -182,7 +182,18 @@ def _make(nsub):
                     fyp += fya
                     tqi += ox[a] * fya - oy[a] * fxa
                 tqj = 0.0 if point_j else tqi + dxc * fyp - dyc * fxp
-                scale = apply_pair(f, torque, i, j, fxp, fyp, tqi, -tqj, newton, nlocal)
+                # tally.apply_pair written out, as in kernels/line_gran.py:
+                # inlined here it kept a reference-count pair on f and torque
+                # around every rod pair (15-18% of this kernel's time)
+                f[i, 0] += fxp
+                f[i, 1] += fyp
+                torque[i] += tqi
+                scale = 0.5
+                if newton or j < nlocal:
+                    f[j, 0] -= fxp
+                    f[j, 1] -= fyp
+                    torque[j] -= tqj
+                    scale = 1.0
                 if eflag:
                     tally_energy_virial(out, scale, e_pair, dxc, dyc, fxp, fyp)
                 tally_vatom(vatom, i, j, dxc, dyc, fxp, fyp, newton, nlocal)
