@@ -106,8 +106,8 @@ def assert_list_gives_rod_pair_forces(sim):
         assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
 
 
-@pytest.mark.parametrize("cut, residual", [(20.0, False), (8.0, True)])
-def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual):
+@pytest.mark.parametrize("cut, tested", [(20.0, False), (8.0, True)])
+def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, tested):
     """At several points of the run (so at several drifts since the build,
     which choose how many tiers of each row a step reads)."""
     from dem2d.kernels import line_lj, line_lj_sublist
@@ -121,8 +121,8 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, residual
         assert_list_gives_rod_pair_forces(sim)
     assert len(tiers) >= 2
     lst = pair.sublist
-    assert len(lst.coeffs[0]) > 1 and len(lst.kind) == len(lst.partner)   # per-term slots
-    assert lst.start[-1] > 0 and (lst.nres > 0) == residual
+    assert len(lst.coeffs[0]) > 1 and len(lst.plain.kind) == len(lst.plain.partner)
+    assert lst.plain.start[-1] > 0 and (lst.tested.start[-1] > 0) == tested
     dnum = pair._subparticles(atom.nall)[0]
     assert dnum.max() >= line_lj.PRUNE_MIN and 1 in dnum[:atom.nlocal]
     sim.close()
@@ -179,6 +179,6 @@ def test_one_type_of_rods_stores_no_slot_per_term(tmp_path):
     for line in text.splitlines():
         sim.input.one(line)
     lst = sim.force.pair.sublist
-    assert len(lst.kind) == 1 and len(lst.coeffs[0]) == 1
+    assert len(lst.plain.kind) == 1 and len(lst.coeffs[0]) == 1
     assert_list_gives_rod_pair_forces(sim)
     sim.close()

@@ -10,11 +10,12 @@ listed terms without branches, which costs about half of what the rod-pair
 kernel (kernels/line_lj.py) spends on testing every sub-particle pair of every
 rod pair.
 
-The sum has exactly LAMMPS's terms when a term within the sub-cutoff implies
-rod centres within the pair cutoff: span_i + span_j + cutsub < cut (span: the
-distance of a rod's outermost sub-particle from its centre).  Rod pairs for
-which that does not hold are kept on a residual rod-pair list for the
-rod-pair kernel, which tests the centres each step.
+LAMMPS sums the terms of rod pairs whose centres are within the pair
+cutoff.  A term within the sub-cutoff implies that when span_i + span_j +
+cutsub < cut (span: the distance of a rod's outermost sub-particle from its
+centre); the rod pairs for which that does not hold (LAMMPS's in.line, with
+cut = cutsub, has only such pairs) go to a second list whose terms also test
+their rods' centres each step.
 """
 
 import math
@@ -41,8 +42,8 @@ def spans(line, blen, dnum, nall):
 @njit(cache=True, error_model="numpy")
 def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneigh,
           cut, cutsub, skin_seg, dnum, dfirst, ox, oy, sx, sy,
-          start, tier_end, partner, kind, resid, resid_first, resid_num):
-    """Fill the sub-particle pair list; return (entries, residual rod pairs).
+          start, tier_end, partner, kind, centre):
+    """Fill a sub-particle pair list; return its number of entries.
 
     ``start[a]:start[a+1]`` are the entries of owned sub-particle a, in
     TIERS tiers by their distance at the build: entries closer than the
@@ -52,10 +53,11 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     (unless it has length 1: one coefficient set) its coefficient slot
     (type pair; point-point pairs, which interact within the pair cutoff, in
     the second half of the slots).  Entries past the arrays' length are
-    counted, not written: the caller grows them and builds again.  A rod pair
-    that can have a term within the sub-cutoff while its centres are beyond
-    the pair cutoff (span_i + span_j + cutsub >= cut) goes to the residual
-    list instead (two points never: their one term is the centre distance).
+    counted, not written: the caller grows them and builds again.  With
+    ``centre`` the list holds the rod pairs that can have a term within the
+    sub-cutoff while their centres are beyond the pair cutoff (span_i +
+    span_j + cutsub >= cut; two points never: their one term is the centre
+    distance), whose terms compute() must test, else all the others.
     """
     place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
     sp = spans(line, blen, dnum, nall)
@@ -79,21 +81,18 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     ctier = np.empty(0, np.int64)
     count = np.zeros(TIERS, np.int64)
     nent = 0
-    nres = 0
     for i in range(nlocal):
         ti = atype[i]
-        resid_first[i] = nres
         m = 0
         for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
             j = neigh[jj]
             tj = atype[j]
-            if line[i] < 0 and line[j] < 0:
+            points = line[i] < 0 and line[j] < 0
+            if centre != (not points and sp[i] + sp[j] + cutsub[ti, tj] >= cut[ti, tj]):
+                continue
+            if points:
                 reach = cut[ti, tj] + skin_seg
                 slots[m] = nt1 * nt1 + ti * nt1 + tj
-            elif sp[i] + sp[j] + cutsub[ti, tj] >= cut[ti, tj]:
-                resid[nres] = j
-                nres += 1
-                continue
             else:
                 reach = cutsub[ti, tj] + skin_seg
                 slots[m] = ti * nt1 + tj
@@ -103,7 +102,6 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
                 r = inner + level * skin_seg / TIERS if level else 0.0
                 bound[m, level] = r * r
             m += 1
-        resid_num[i] = nres - resid_first[i]
         ncand = 0
         for q in range(m):
             ncand += dnum[rods[q]]
@@ -161,21 +159,73 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
                     count[ctier[e]] = k + 1
     if nlocal:
         start[dfirst[nlocal - 1] + dnum[nlocal - 1]] = nent
-    return nent, nres
+    return nent
+
+
+def _terms(uniform, centre):
+    """The loop over one list's entries (tiers 0..``tier``): one coefficient
+    set (``uniform``: slot 0's) or the entry's own slot; with ``centre`` a
+    term counts only while its rods' centres are within the pair cutoff."""
+
+    @njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+    def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
+              term1, term2, centsq):
+        c0 = csq[0]
+        t10 = term1[0]
+        t20 = term2[0]
+        cc0 = centsq[0]
+        for a in range(len(start) - 1):
+            xa = sx[a]
+            ya = sy[a]
+            i = rod[a]
+            fxa = 0.0
+            fya = 0.0
+            for k in range(start[a], tier_end[a, tier]):
+                b = partner[k]
+                if uniform:
+                    cs, t1, t2, cc = c0, t10, t20, cc0
+                else:
+                    s = kind[k]
+                    cs, t1, t2, cc = csq[s], term1[s], term2[s], centsq[s]
+                dx = xa - sx[b]
+                dy = ya - sy[b]
+                rsq = dx * dx + dy * dy
+                r2inv = 1.0 / rsq
+                r6inv = r2inv * r2inv * r2inv
+                fpair = r6inv * (t1 * r6inv - t2) * r2inv
+                within = rsq < cs
+                if centre:
+                    j = rod[b]
+                    dxc = x[i, 0] - x[j, 0]
+                    dyc = x[i, 1] - x[j, 1]
+                    within = within & (dxc * dxc + dyc * dyc < cc)
+                fpair = fpair if within else 0.0
+                fx = dx * fpair
+                fy = dy * fpair
+                fxa += fx
+                fya += fy
+                sfx[b] -= fx
+                sfy[b] -= fy
+            sfx[a] += fxa
+            sfy[a] += fya
+
+    return terms
 
 
 def _make(uniform):
-    """compute() for one coefficient set for every entry (``uniform``: slot
-    0's) or the entry's own slot."""
+    """compute() with one coefficient set for every entry (``uniform``) or
+    the entry's own slot."""
+    plain = _terms(uniform, False)
+    tested = _terms(uniform, True)
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
-                ox, oy, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, csq,
-                term1, term2):
-        """Add the forces and torques of the listed terms of tiers 0..``tier``
-        to the first
+                ox, oy, sx, sy, sfx, sfy, tier, start, tier_end, partner, kind,
+                cstart, ctier_end, cpartner, ckind, rod, csq, term1, term2, centsq):
+        """Add the forces and torques of this step's terms to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
-        to their owners; the owned ones with newton off).
+        to their owners; the owned ones with newton off): the list of rod
+        pairs that need no centre test, then the ``c`` list of those that do.
 
         The force of each term goes to its two sub-particles (partner indices
         are unsigned: no wrap-around test per term), then each rod sums its
@@ -186,37 +236,11 @@ def _make(uniform):
         place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
         sfx[:] = 0.0
         sfy[:] = 0.0
-        c0 = csq[0]
-        t10 = term1[0]
-        t20 = term2[0]
-        nown = len(start) - 1
-        for a in range(nown):
-            xa = sx[a]
-            ya = sy[a]
-            fxa = 0.0
-            fya = 0.0
-            for k in range(start[a], tier_end[a, tier]):
-                b = partner[k]
-                if uniform:
-                    cs, t1, t2 = c0, t10, t20
-                else:
-                    s = kind[k]
-                    cs, t1, t2 = csq[s], term1[s], term2[s]
-                dx = xa - sx[b]
-                dy = ya - sy[b]
-                rsq = dx * dx + dy * dy
-                r2inv = 1.0 / rsq
-                r6inv = r2inv * r2inv * r2inv
-                fpair = r6inv * (t1 * r6inv - t2) * r2inv
-                fpair = fpair if rsq < cs else 0.0
-                fx = dx * fpair
-                fy = dy * fpair
-                fxa += fx
-                fya += fy
-                sfx[b] -= fx
-                sfy[b] -= fy
-            sfx[a] += fxa
-            sfy[a] += fya
+        plain(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
+              term1, term2, centsq)
+        if cstart[-1]:
+            tested(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, cpartner, ckind, rod,
+                   csq, term1, term2, centsq)
         for i in range(nrod):
             fx = 0.0
             fy = 0.0
@@ -237,15 +261,16 @@ compute_typed = _make(False)
 
 
 def coefficient_slots(cutsq, cutsubsq, epsilon, sigma):
-    """(csq, term1, term2) per slot: type pair ti * nt1 + tj for terms between
-    sub-particles (sub-cutoff), nt1^2 + the same for two point particles
-    (pair cutoff)."""
+    """(csq, term1, term2, centsq) per slot: type pair ti * nt1 + tj for
+    terms between sub-particles (sub-cutoff), nt1^2 + the same for two point
+    particles (pair cutoff); centsq: the squared pair cutoff of the centres."""
     sig3 = sigma * sigma * sigma
     sig6 = sig3 * sig3
     term2 = (24.0 * epsilon * sig6).ravel()
     term1 = (2.0 * term2.reshape(sig6.shape) * sig6).ravel()
     return (np.concatenate([cutsubsq.ravel(), cutsq.ravel()]),
-            np.concatenate([term1, term1]), np.concatenate([term2, term2]))
+            np.concatenate([term1, term1]), np.concatenate([term2, term2]),
+            np.concatenate([cutsq.ravel(), cutsq.ravel()]))
 
 
 def tier_needed(drift, skin_seg):
