@@ -93,22 +93,27 @@ def compile_kernels(sim):
         return
     sim.message("Compiling Numba kernels (first run only; cached for later runs) ...")
     if sim.me == 0:
-        from mpi4py import MPI
-
-        from .simulation import Simulation
-        with tempfile.TemporaryDirectory() as tmp:
-            data = os.path.join(tmp, "data.warmup")
-            with open(data, "w") as fh:
-                fh.write(WARMUP_DATA)
-            for script in WARMUPS:
-                inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
-                for line in script.format(data=data, tmp=tmp).strip().splitlines():
-                    inner.input.one(line)
-                for fix in inner.atom.extra:      # per-rod state packing kernels
-                    fix.pack_restart()
-                inner.force.pair.explain_nonfinite(inner.world)   # the error path
-                inner.close()
+        run_warmups()
     sim.world.Barrier()
+
+
+def run_warmups():
+    """Run every registered warm-up scene on a Simulation of this rank alone."""
+    from mpi4py import MPI
+
+    from .simulation import Simulation
+    with tempfile.TemporaryDirectory() as tmp:
+        data = os.path.join(tmp, "data.warmup")
+        with open(data, "w") as fh:
+            fh.write(WARMUP_DATA)
+        for script in WARMUPS:
+            inner = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+            for line in script.format(data=data, tmp=tmp).strip().splitlines():
+                inner.input.one(line)
+            for fix in inner.atom.extra:      # per-rod state packing kernels
+                fix.pack_restart()
+            inner.force.pair.explain_nonfinite(inner.world)   # the error path
+            inner.close()
 
 
 def compile_first(sim, kernel, call):

@@ -47,6 +47,17 @@ def test_cold_cache_is_filled_once_for_all_kernels(tmp_path):
          " if not os.path.exists(d._cache._cache_file._index_path)])"],
         capture_output=True, text=True, env=dict(env, PYTHONPATH=ROOT), check=True)
     assert check.stdout.strip() == "[]", "kernels not compiled by the warm-up: " + check.stdout
+    # and every kernel the warm-up reaches loads from that cache in a new
+    # process (a kernel whose cache entry never matches, e.g. a closure over
+    # another dispatcher, would be compiled again inside every run's first step)
+    loaded = subprocess.run(
+        [sys.executable, "-c",
+         "from dem2d import jit, styles\njit.run_warmups()\n"
+         "print([d.py_func.__module__ + '.' + d.__qualname__ for d in jit.dispatchers()"
+         " if d.stats.cache_misses])"],
+        capture_output=True, text=True, env=dict(env, PYTHONPATH=ROOT), check=True)
+    assert loaded.stdout.strip().splitlines()[-1] == "[]", \
+        "kernels compiled again despite a warm cache: " + loaded.stdout
 
 
 HELPER = """from numba import njit

@@ -162,61 +162,56 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     return nent
 
 
-def _terms(uniform, centre):
+@njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
+def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, term1,
+          term2, centsq, uniform, centre):
     """The loop over one list's entries (tiers 0..``tier``): one coefficient
     set (``uniform``: slot 0's) or the entry's own slot; with ``centre`` a
-    term counts only while its rods' centres are within the pair cutoff."""
-
-    @njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-    def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
-              term1, term2, centsq):
-        c0 = csq[0]
-        t10 = term1[0]
-        t20 = term2[0]
-        cc0 = centsq[0]
-        for a in range(len(start) - 1):
-            xa = sx[a]
-            ya = sy[a]
-            i = rod[a]
-            fxa = 0.0
-            fya = 0.0
-            for k in range(start[a], tier_end[a, tier]):
-                b = partner[k]
-                if uniform:
-                    cs, t1, t2, cc = c0, t10, t20, cc0
-                else:
-                    s = kind[k]
-                    cs, t1, t2, cc = csq[s], term1[s], term2[s], centsq[s]
-                dx = xa - sx[b]
-                dy = ya - sy[b]
-                rsq = dx * dx + dy * dy
-                r2inv = 1.0 / rsq
-                r6inv = r2inv * r2inv * r2inv
-                fpair = r6inv * (t1 * r6inv - t2) * r2inv
-                within = rsq < cs
-                if centre:
-                    j = rod[b]
-                    dxc = x[i, 0] - x[j, 0]
-                    dyc = x[i, 1] - x[j, 1]
-                    within = within & (dxc * dxc + dyc * dyc < cc)
-                fpair = fpair if within else 0.0
-                fx = dx * fpair
-                fy = dy * fpair
-                fxa += fx
-                fya += fy
-                sfx[b] -= fx
-                sfy[b] -= fy
-            sfx[a] += fxa
-            sfy[a] += fya
-
-    return terms
+    term counts only while its rods' centres are within the pair cutoff.
+    Both flags are constants where compute() inlines it."""
+    c0 = csq[0]
+    t10 = term1[0]
+    t20 = term2[0]
+    cc0 = centsq[0]
+    for a in range(len(start) - 1):
+        xa = sx[a]
+        ya = sy[a]
+        i = rod[a]
+        fxa = 0.0
+        fya = 0.0
+        for k in range(start[a], tier_end[a, tier]):
+            b = partner[k]
+            if uniform:
+                cs, t1, t2, cc = c0, t10, t20, cc0
+            else:
+                s = kind[k]
+                cs, t1, t2, cc = csq[s], term1[s], term2[s], centsq[s]
+            dx = xa - sx[b]
+            dy = ya - sy[b]
+            rsq = dx * dx + dy * dy
+            r2inv = 1.0 / rsq
+            r6inv = r2inv * r2inv * r2inv
+            fpair = r6inv * (t1 * r6inv - t2) * r2inv
+            within = rsq < cs
+            if centre:
+                j = rod[b]
+                dxc = x[i, 0] - x[j, 0]
+                dyc = x[i, 1] - x[j, 1]
+                within = within & (dxc * dxc + dyc * dyc < cc)
+            fpair = fpair if within else 0.0
+            fx = dx * fpair
+            fy = dy * fpair
+            fxa += fx
+            fya += fy
+            sfx[b] -= fx
+            sfy[b] -= fy
+        sfx[a] += fxa
+        sfy[a] += fya
 
 
 def _make(uniform):
     """compute() with one coefficient set for every entry (``uniform``) or
     the entry's own slot."""
-    plain = _terms(uniform, False)
-    tested = _terms(uniform, True)
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
@@ -236,11 +231,11 @@ def _make(uniform):
         place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
         sfx[:] = 0.0
         sfy[:] = 0.0
-        plain(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
-              term1, term2, centsq)
+        terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
+              term1, term2, centsq, uniform, False)
         if cstart[-1]:
-            tested(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, cpartner, ckind, rod,
-                   csq, term1, term2, centsq)
+            terms(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, cpartner, ckind, rod,
+                  csq, term1, term2, centsq, uniform, True)
         for i in range(nrod):
             fx = 0.0
             fy = 0.0
