@@ -40,24 +40,24 @@ def test_cold_cache_is_filled_once_for_all_kernels(tmp_path):
         del os.environ["NUMBA_CACHE_DIR"]
     assert first.stdout.count("Compiling Numba kernels") == 1, first.stdout
     assert "Compiling Numba kernels" not in second.stdout
-    check = subprocess.run(
-        [sys.executable, "-c",
-         "import os\nfrom dem2d import jit\n"
-         "print([d.py_func.__module__ + '.' + d.__qualname__ for d in jit.dispatchers()"
-         " if not os.path.exists(d._cache._cache_file._index_path)])"],
-        capture_output=True, text=True, env=dict(env, PYTHONPATH=ROOT), check=True)
-    assert check.stdout.strip() == "[]", "kernels not compiled by the warm-up: " + check.stdout
+    missing = _kernels_where("not os.path.exists(d._cache._cache_file._index_path)", env)
+    assert missing == "[]", "kernels not compiled by the warm-up: " + missing
     # and every kernel the warm-up reaches loads from that cache in a new
     # process (a kernel whose cache entry never matches, e.g. a closure over
     # another dispatcher, would be compiled again inside every run's first step)
-    loaded = subprocess.run(
-        [sys.executable, "-c",
-         "from dem2d import jit, styles\njit.run_warmups()\n"
-         "print([d.py_func.__module__ + '.' + d.__qualname__ for d in jit.dispatchers()"
-         " if d.stats.cache_misses])"],
-        capture_output=True, text=True, env=dict(env, PYTHONPATH=ROOT), check=True)
-    assert loaded.stdout.strip().splitlines()[-1] == "[]", \
-        "kernels compiled again despite a warm cache: " + loaded.stdout
+    again = _kernels_where("d.stats.cache_misses", env, first="jit.run_warmups()")
+    assert again == "[]", "kernels compiled again despite a warm cache: " + again
+
+
+def _kernels_where(condition, env, first=""):
+    """In a new process (after ``first``): the kernels for which
+    ``condition`` (about dispatcher ``d``) holds, as printed by Python."""
+    code = ("import os\nfrom dem2d import jit, styles\n" + first + "\n"
+            "print([d.py_func.__module__ + '.' + d.__qualname__ for d in jit.dispatchers()"
+            f" if {condition}])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(env, PYTHONPATH=ROOT), check=True).stdout
+    return out.strip().splitlines()[-1]
 
 
 HELPER = """from numba import njit
