@@ -182,3 +182,32 @@ def test_one_type_of_rods_stores_no_slot_per_term(tmp_path):
     assert len(lst.plain.kind) == 1 and len(lst.coeffs[0]) == 1
     assert_list_gives_rod_pair_forces(sim)
     sim.close()
+
+
+def test_coincident_sub_particles_give_nan_on_the_list_path(tmp_path):
+    """Two crossing rods, then one moved (within the list's reach, no
+    rebuild) so that their middle sub-particles coincide: the list path gives
+    them a NaN force (what the run's finite-force check catches) and the pair
+    style names the cause from the positions that path placed."""
+    from mpi4py import MPI
+    from dem2d import styles  # noqa: F401
+    from dem2d.errors import DemError
+    from dem2d.simulation import Simulation
+    from test_runtime_faults import script, two_rods
+    (tmp_path / "data.rods").write_text(two_rods((3, 5, 7, 5), (5, 3.5, 5, 7.5)))
+    sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+    for line in script(run=0).splitlines():
+        sim.input.one(line.replace("data.rods", str(tmp_path / "data.rods")))
+    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
+    assert nb.drift == 0.0 and np.isfinite(atom.f[:atom.nlocal]).all()
+    atom.x[np.flatnonzero(atom.tag[:atom.nlocal] == 2), 1] -= 0.5
+    sim.comm.forward_comm()
+    atom.f[:] = 0.0
+    atom.torque[:] = 0.0
+    pair.sublist.key = None
+    pair.compute(False)
+    assert pair.sublist.key is not None                    # the list path ran
+    assert np.isnan(atom.f[:atom.nlocal]).all()
+    with pytest.raises(DemError, match="zero distance"):
+        pair.explain_nonfinite(MPI.COMM_SELF)
+    sim.close()
