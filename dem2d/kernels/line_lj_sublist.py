@@ -30,19 +30,26 @@ TIERS = 4      # rows split by distance at the build: a step reads only the tier
 
 
 @njit(cache=True, error_model="numpy")
-def spans(line, blen, dnum, nall):
-    """Distance of each rod's outermost sub-particle from its centre."""
-    out = np.zeros(nall)
+def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
+    """Place the sub-particles; return each rod's span (the distance of its
+    outermost sub-particle from its centre) and axis (any unit vector for a
+    point): what both lists' builds read."""
+    place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
+    sp = np.zeros(nall)
+    ux = np.ones(nall)
+    uy = np.zeros(nall)
     for i in range(nall):
         if line[i] >= 0:
-            out[i] = 0.5 * blen[line[i]] * (1.0 - 1.0 / dnum[i])
-    return out
+            sp[i] = 0.5 * blen[line[i]] * (1.0 - 1.0 / dnum[i])
+            ux[i] = math.cos(btheta[line[i]])
+            uy[i] = math.sin(btheta[line[i]])
+    return sp, ux, uy
 
 
 @njit(cache=True, error_model="numpy")
-def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneigh,
-          cut, cutsub, skin_seg, dnum, dfirst, ox, oy, sx, sy,
-          start, tier_end, partner, kind, centre):
+def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub,
+          skin_seg, dnum, dfirst, sx, sy, sp, ux, uy, start, tier_end, partner, kind,
+          centre):
     """Fill a sub-particle pair list; return its number of entries.
 
     ``start[a]:start[a+1]`` are the entries of owned sub-particle a, in
@@ -58,15 +65,8 @@ def build(x, line, blen, btheta, atype, nlocal, nall, neigh, firstneigh, numneig
     sub-cutoff while their centres are beyond the pair cutoff (span_i +
     span_j + cutsub >= cut; two points never: their one term is the centre
     distance), whose terms compute() must test, else all the others.
+    Positions, spans and axes: from geometry().
     """
-    place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
-    sp = spans(line, blen, dnum, nall)
-    ux = np.ones(nall)                   # rod axes (any unit vector for points)
-    uy = np.zeros(nall)
-    for i in range(nall):
-        if line[i] >= 0:
-            ux[i] = math.cos(btheta[line[i]])
-            uy[i] = math.sin(btheta[line[i]])
     nt1 = cut.shape[0]
     cap = len(partner)
     typed = len(kind) > 1                # else one coefficient set: no slot per entry

@@ -14,8 +14,9 @@ class TermList:
         self.partner = np.zeros(1024, np.uint32)
         self.kind = np.zeros(1024, np.int32)
 
-    def build(self, pair, nall, nown, typed, centre):
-        """Fill the list for this neighbor build, grown until it fits."""
+    def build(self, pair, nall, nown, typed, shape, centre):
+        """Fill the list for this neighbor build, grown until it fits
+        (``shape``: the rods' spans and axes, kernel.geometry)."""
         sim = pair.sim
         atom, nb = sim.atom, sim.neighbor
         nkind = len(self.partner) if typed else 1       # 1: no slot per entry
@@ -24,11 +25,12 @@ class TermList:
         self.start = np.zeros(nown + 1, np.int64)
         self.tier_end = np.zeros((nown, kernel.TIERS), np.int64)
         while True:
-            nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.avec.theta,
-                                atom.type, atom.nlocal, nall, nb.neigh, nb.firstneigh,
-                                nb.numneigh, pair.cut, pair.cutsub, nb.skin_seg,
-                                *pair._subparticles(nall), self.start, self.tier_end,
-                                self.partner, self.kind, centre)
+            dnum, dfirst, _, _, sx, sy = pair._subparticles(nall)
+            nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.type,
+                                atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
+                                pair.cut, pair.cutsub, nb.skin_seg, dnum, dfirst, sx, sy,
+                                *shape, self.start, self.tier_end, self.partner,
+                                self.kind, centre)
             if nent <= len(self.partner):
                 return
             self.partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
@@ -70,8 +72,10 @@ class SubPairList:
         nown = int(dfirst[n - 1] + dnum[n - 1]) if n else 0
         self.coeffs = self.coefficient_slots(pair, nall)
         typed = len(self.coeffs[0]) > 1
-        self.plain.build(pair, nall, nown, typed, False)
-        self.tested.build(pair, nall, nown, typed, True)
+        shape = kernel.geometry(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall,
+                                *pair._subparticles(nall))
+        self.plain.build(pair, nall, nown, typed, shape, False)
+        self.tested.build(pair, nall, nown, typed, shape, True)
         nsub = int(dnum.sum())
         self.rod = np.repeat(np.arange(nall), dnum).astype(np.int64)
         self.sfx = np.zeros(nsub)
