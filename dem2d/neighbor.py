@@ -48,6 +48,7 @@ class Neighbor:
         self.track_segments = False
         self.segd2 = np.zeros(0)
         self.drift = math.inf
+        self.drift_one = math.inf     # how far any one rod point moved (all ranks)
         self.numneigh = np.zeros(0, np.int64)
         self.firstneigh = np.zeros(0, np.int64)
         self.xhold = np.zeros((0, 2))
@@ -183,7 +184,7 @@ class Neighbor:
     def decide(self):
         """True when this step must reneighbor (LAMMPS's Neighbor::decide)."""
         self.ago += 1
-        self.drift = math.inf
+        self.drift = self.drift_one = math.inf
         if self.force_next:
             self.force_next = False
             return True
@@ -225,6 +226,7 @@ class Neighbor:
         # centres within half the skin keep the centre-cutoff list valid
         # (LAMMPS's test); rod ends within half the segment skin the pruning
         flag = int(dcen > 0.25 * skin * skin or dend > 0.25 * skin_seg * skin_seg)
+        self.drift_one = math.sqrt(dend) + dbox
         self.drift = 2.0 * math.sqrt(dend) + dbox
         if flag and self.ago == max(self.every, self.delay):
             self.ndanger += 1
@@ -252,7 +254,7 @@ class Neighbor:
         n, nall = atom.nlocal, atom.nall
         self.ago = 0
         self.ncalls += 1
-        self.drift = 0.0
+        self.drift = self.drift_one = 0.0
         self.lastcall = sim.update.ntimestep
         self.boxhold = self._box_state()
         self.xhold = atom.x[:n].copy()

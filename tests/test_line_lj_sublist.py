@@ -109,17 +109,17 @@ def assert_list_gives_rod_pair_forces(sim):
 @pytest.mark.parametrize("cut, tested", [(20.0, False), (8.0, True)])
 def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, tested):
     """At several points of the run (so at several drifts since the build,
-    which choose how many tiers of each row a step reads)."""
-    from dem2d.kernels import line_lj, line_lj_sublist
+    which choose how many tiers of each rod's rows a step reads)."""
+    from dem2d.kernels import line_lj
     sim = _sim(work, cut, 0)
     pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
     tiers = set()
     for _ in range(8):
         sim.input.one("run 60")
         assert nb.drift <= nb.skin_seg
-        tiers.add(line_lj_sublist.tier_needed(nb.drift, nb.skin_seg))
         assert_list_gives_rod_pair_forces(sim)
-    assert len(tiers) >= 2
+        tiers.update(pair.sublist.tier.tolist())
+    assert len(tiers) >= 3
     lst = pair.sublist
     assert len(lst.coeffs[0]) > 1 and len(lst.plain.kind) == len(lst.plain.partner)
     assert lst.plain.start[-1] > 0 and (lst.tested.start[-1] > 0) == tested
@@ -136,9 +136,9 @@ def test_without_a_distance_check_all_tiers_are_read(work):
     sim.input.one("neigh_modify delay 50 every 1 check yes")
     sim.input.one("run 30")
     nb = sim.neighbor
-    assert nb.drift == np.inf
-    assert line_lj_sublist.tier_needed(nb.drift, nb.skin_seg) == line_lj_sublist.TIERS - 1
+    assert nb.drift == nb.drift_one == np.inf
     assert_list_gives_rod_pair_forces(sim)
+    assert np.all(sim.force.pair.sublist.tier == line_lj_sublist.TIERS - 1)
     sim.close()
 
 

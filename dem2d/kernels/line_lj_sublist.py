@@ -24,9 +24,10 @@ import numpy as np
 from numba import njit
 
 from .line_lj import index_range, place, PRUNE_MIN
+from .neighbor import turn
 
 FASTMATH = {"reassoc", "contract", "nsz"}
-TIERS = 4      # rows split by distance at the build: a step reads only the tiers it needs
+TIERS = 8      # rows split by distance at the build: a step reads only the tiers it needs
 
 
 @njit(cache=True, error_model="numpy")
@@ -55,8 +56,8 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     ``start[a]:start[a+1]`` are the entries of owned sub-particle a, in
     TIERS tiers by their distance at the build: entries closer than the
     sub-cutoff plus t + 1 TIERS-th of the segment skin end at
-    ``tier_end[a, t]`` (a step whose rods came at most that much closer needs
-    no more).  ``partner`` is the other sub-particle of each entry, ``kind``
+    ``tier_end[a, t]`` (a step on which a's rod and any other came at most
+    that much closer to each other needs no more: rod_tiers()).  ``partner`` is the other sub-particle of each entry, ``kind``
     (unless it has length 1: one coefficient set) its coefficient slot
     (type pair; point-point pairs, which interact within the pair cutoff, in
     the second half of the slots).  Entries past the arrays' length are
@@ -162,13 +163,34 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     return nent
 
 
+@njit(cache=True, error_model="numpy")
+def rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier):
+    """The last tier each owned rod's rows need on this step: its own
+    farthest point moved |dr| + (l/2)|d theta| since the build, any other
+    rod's at most ``far`` (the largest over all rods and ranks, with the box
+    motion), so their sub-particles came at most the sum closer.  Most rods
+    move far less than the fastest one, so a row reads fewer tiers than one
+    bound for all would let it (``far`` infinite, or NaN from a non-finite
+    position: every tier)."""
+    top = TIERS - 1
+    for i in range(nlocal):
+        dx = x[i, 0] - xhold[i, 0]
+        dy = x[i, 1] - xhold[i, 1]
+        d = math.sqrt(dx * dx + dy * dy)
+        if line[i] >= 0:
+            d += halflen[i] * turn(btheta[line[i]], thetahold[i])
+        reach = (d + far) * (1.0 + 1e-9) + 1e-12        # a margin far above round-off
+        tier[i] = int(reach / width) if reach < top * width else top
+
+
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, term1,
           term2, centsq, uniform, centre):
-    """The loop over one list's entries (tiers 0..``tier``): one coefficient
-    set (``uniform``: slot 0's) or the entry's own slot; with ``centre`` a
-    term counts only while its rods' centres are within the pair cutoff.
-    Both flags are constants where compute() inlines it."""
+    """The loop over one list's entries (each row's tiers 0..``tier`` of its
+    rod): one coefficient set (``uniform``: slot 0's) or the entry's own
+    slot; with ``centre`` a term counts only while its rods' centres are
+    within the pair cutoff.  Both flags are constants where compute()
+    inlines it."""
     c0 = csq[0]
     t10 = term1[0]
     t20 = term2[0]
@@ -179,7 +201,7 @@ def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, t
         i = rod[a]
         fxa = 0.0
         fya = 0.0
-        for k in range(start[a], tier_end[a, tier]):
+        for k in range(start[a], tier_end[a, tier[i]]):
             b = partner[k]
             if uniform:
                 cs, t1, t2, cc = c0, t10, t20, cc0
@@ -215,12 +237,14 @@ def _make(uniform):
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
-                ox, oy, sx, sy, sfx, sfy, tier, start, tier_end, partner, kind,
-                cstart, ctier_end, cpartner, ckind, rod, csq, term1, term2, centsq):
+                ox, oy, sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far, width,
+                tier, start, tier_end, partner, kind, cstart, ctier_end, cpartner,
+                ckind, rod, csq, term1, term2, centsq):
         """Add the forces and torques of this step's terms to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off): the list of rod
-        pairs that need no centre test, then the ``c`` list of those that do.
+        pairs that need no centre test, then the ``c`` list of those that do,
+        each row to the tier its rod needs (rod_tiers(), into ``tier``).
 
         The force of each term goes to its two sub-particles (partner indices
         are unsigned: no wrap-around test per term), then each rod sums its
@@ -229,6 +253,7 @@ def _make(uniform):
         distance give a NaN force for the run's finite-force check.
         """
         place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
+        rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0
         terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
@@ -267,9 +292,3 @@ def coefficient_slots(cutsq, cutsubsq, epsilon, sigma):
             np.concatenate([term1, term1]), np.concatenate([term2, term2]),
             np.concatenate([cutsq.ravel(), cutsq.ravel()]))
 
-
-def tier_needed(drift, skin_seg):
-    """The last tier a step needs when sub-particles came at most ``drift``
-    closer since the build (a margin far above round-off)."""
-    d = drift * (1.0 + 1e-9) + 1e-12
-    return max([0] + [t for t in range(1, TIERS) if t * skin_seg / TIERS < d])

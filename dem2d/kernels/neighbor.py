@@ -202,6 +202,18 @@ def rod_angles(line, btheta, n):
     return out
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def turn(theta, thetahold):
+    """|theta - thetahold| folded into [0, pi] by one fmod, not a loop (an
+    infinite angle gives NaN here instead of spinning forever)."""
+    dth = abs(theta - thetahold)
+    if dth > np.pi:
+        dth = dth % (2.0 * np.pi)
+        if dth > np.pi:
+            dth = 2.0 * np.pi - dth
+    return dth
+
+
 @njit(cache=True, error_model="numpy")
 def max_displacements(x, xhold, line, btheta, thetahold, halflen, nlocal, rotation):
     """Largest squared displacement since the last build of any rod centre,
@@ -221,14 +233,7 @@ def max_displacements(x, xhold, line, btheta, thetahold, halflen, nlocal, rotati
         d2 = dx * dx + dy * dy
         dcen = max(dcen, d2)
         if rotation and line[i] >= 0:
-            dth = abs(btheta[line[i]] - thetahold[i])
-            if dth > np.pi:
-                # folded into [0, pi] by one fmod, not a loop (an infinite
-                # angle gives NaN here instead of spinning forever)
-                dth = dth % (2.0 * np.pi)
-                if dth > np.pi:
-                    dth = 2.0 * np.pi - dth
-            d = np.sqrt(d2) + halflen[i] * dth
+            d = np.sqrt(d2) + halflen[i] * turn(btheta[line[i]], thetahold[i])
             d2 = d * d
         poison += 0.0 * d2
         dend = max(dend, d2)

@@ -22,8 +22,9 @@ class TermList:
         nkind = len(self.partner) if typed else 1       # 1: no slot per entry
         if len(self.kind) != nkind:
             self.kind = np.zeros(nkind, np.int32)
-        self.start = np.zeros(nown + 1, np.int64)
-        self.tier_end = np.zeros((nown, kernel.TIERS), np.int64)
+        # unsigned: the step's loop indexes partner[] with no wrap-around test
+        self.start = np.zeros(nown + 1, np.uint32)
+        self.tier_end = np.zeros((nown, kernel.TIERS), np.uint32)
         while True:
             dnum, dfirst, _, _, sx, sy = pair._subparticles(nall)
             nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.type,
@@ -51,8 +52,8 @@ class SubPairList:
         self.tested = TermList()
 
     def compute(self, pair):
-        """Add the forces and torques of this step's terms (the tiers the
-        drift since the build needs)."""
+        """Add the forces and torques of this step's terms (each rod's rows
+        to the tier its and the others' drift since the build needs)."""
         sim = pair.sim
         atom, nb = sim.atom, sim.neighbor
         nall = atom.nall
@@ -61,8 +62,9 @@ class SubPairList:
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
         fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
-           nall, nrod, *pair._subparticles(nall), self.sfx, self.sfy,
-           kernel.tier_needed(nb.drift, nb.skin_seg), *self.plain.arrays(),
+           nall, nrod, *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold,
+           nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
+           nb.skin_seg / kernel.TIERS, self.tier, *self.plain.arrays(),
            *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
@@ -80,6 +82,7 @@ class SubPairList:
         self.rod = np.repeat(np.arange(nall), dnum).astype(np.int64)
         self.sfx = np.zeros(nsub)
         self.sfy = np.zeros(nsub)
+        self.tier = np.zeros(n, np.int64)       # per owned rod, each step
         self.key = (pair.sim.neighbor.ncalls, nall)
 
     @staticmethod
