@@ -31,6 +31,38 @@ TIERS = 8      # rows split by distance at the build: a step reads only the tier
 
 
 @njit(cache=True, error_model="numpy")
+def scaled_offsets(line, blen, nall, dnum, dfirst):
+    """Each sub-particle's signed distance from its rod's centre along the
+    axis (0 for a point), so that a step places it with two products and no
+    division: ``delta * length`` of place(), the same rounding."""
+    dl = np.zeros(dfirst[nall - 1] + dnum[nall - 1] if nall else 0)
+    for i in range(nall):
+        if line[i] >= 0:
+            n = dnum[i]
+            for m in range(n):
+                dl[dfirst[i] + m] = (-0.5 + (2 * m + 1) / (2.0 * n)) * blen[line[i]]
+    return dl
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy):
+    """place() from scaled_offsets(): bit for bit the same positions."""
+    for i in range(nall):
+        c = 1.0
+        s = 0.0
+        if line[i] >= 0:
+            c = math.cos(btheta[line[i]])
+            s = math.sin(btheta[line[i]])
+        xi = x[i, 0]
+        yi = x[i, 1]
+        for m in range(dfirst[i], dfirst[i] + dnum[i]):
+            ox[m] = dl[m] * c
+            oy[m] = dl[m] * s
+            sx[m] = xi + ox[m]
+            sy[m] = yi + oy[m]
+
+
+@njit(cache=True, error_model="numpy")
 def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
     """Place the sub-particles; return each rod's span (the distance of its
     outermost sub-particle from its centre) and axis (any unit vector for a
@@ -236,7 +268,7 @@ def _make(uniform):
     the entry's own slot."""
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
-    def compute(x, f, torque, line, blen, btheta, nall, nrod, dnum, dfirst,
+    def compute(x, f, torque, line, dl, btheta, nall, nrod, dnum, dfirst,
                 ox, oy, sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far, width,
                 tier, start, tier_end, partner, kind, cstart, ctier_end, cpartner,
                 ckind, rod, csq, term1, term2, centsq):
@@ -244,7 +276,8 @@ def _make(uniform):
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off): the list of rod
         pairs that need no centre test, then the ``c`` list of those that do,
-        each row to the tier its rod needs (rod_tiers(), into ``tier``).
+        each row to the tier its rod needs (rod_tiers(), into ``tier``);
+        ``dl``: scaled_offsets().
 
         The force of each term goes to its two sub-particles (partner indices
         are unsigned: no wrap-around test per term), then each rod sums its
@@ -252,7 +285,7 @@ def _make(uniform):
         follows IEEE, as in the rod-pair kernel: two sub-particles at zero
         distance give a NaN force for the run's finite-force check.
         """
-        place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
+        place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy)
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0

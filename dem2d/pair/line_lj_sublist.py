@@ -61,11 +61,10 @@ class SubPairList:
             self.build(pair, nall)
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
-        fn(atom.x, atom.f, atom.torque, atom.line, atom.avec.length, atom.avec.theta,
-           nall, nrod, *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold,
-           nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
-           nb.skin_seg / kernel.TIERS, self.tier, *self.plain.arrays(),
-           *self.tested.arrays(), self.rod, *self.coeffs)
+        fn(atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall, nrod,
+           *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold, nb.thetahold,
+           atom.radius, atom.nlocal, nb.drift_one, nb.skin_seg / kernel.TIERS, self.tier,
+           *self.plain.arrays(), *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
         atom = pair.sim.atom
@@ -83,6 +82,7 @@ class SubPairList:
         self.sfx = np.zeros(nsub)
         self.sfy = np.zeros(nsub)
         self.tier = np.zeros(n, np.int64)       # per owned rod, each step
+        self.dl = kernel.scaled_offsets(atom.line, atom.avec.length, nall, dnum, dfirst)
         self.key = (pair.sim.neighbor.ncalls, nall)
 
     @staticmethod
