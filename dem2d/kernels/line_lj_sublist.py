@@ -79,41 +79,70 @@ def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
     return sp, ux, uy
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _sort_row(a, c, cand, cslot, ctier, count, start, tier_end, partner, kind, nent):
+    """Append row a's ``c`` candidates to one list in tier order (a counting
+    sort of a few terms); return the list's new number of entries (entries
+    past its length are counted, not written)."""
+    start[a] = nent
+    for t in range(TIERS):
+        count[t] = 0
+    for e in range(c):
+        count[ctier[e]] += 1
+    for t in range(TIERS):
+        nent += count[t]
+        tier_end[a, t] = nent
+        count[t] = nent - count[t]        # where tier t's entries start
+    if nent <= len(partner):
+        for e in range(c):
+            k = count[ctier[e]]
+            partner[k] = cand[e]
+            if len(kind) > 1:
+                kind[k] = cslot[e]
+            count[ctier[e]] = k + 1
+    return nent
+
+
 @njit(cache=True, error_model="numpy")
 def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub,
           skin_seg, dnum, dfirst, sx, sy, sp, ux, uy, start, tier_end, partner, kind,
-          centre):
-    """Fill a sub-particle pair list; return its number of entries.
+          cstart, ctier_end, cpartner, ckind):
+    """Fill both sub-particle pair lists in one pass over the listed rod
+    pairs; return their numbers of entries.
 
-    ``start[a]:start[a+1]`` are the entries of owned sub-particle a, in
-    TIERS tiers by their distance at the build: entries closer than the
-    sub-cutoff plus t + 1 TIERS-th of the segment skin end at
-    ``tier_end[a, t]`` (a step on which a's rod and any other came at most
-    that much closer to each other needs no more: rod_tiers()).  ``partner`` is the other sub-particle of each entry, ``kind``
-    (unless it has length 1: one coefficient set) its coefficient slot
-    (type pair; point-point pairs, which interact within the pair cutoff, in
-    the second half of the slots).  Entries past the arrays' length are
-    counted, not written: the caller grows them and builds again.  With
-    ``centre`` the list holds the rod pairs that can have a term within the
+    The ``c`` list holds the rod pairs that can have a term within the
     sub-cutoff while their centres are beyond the pair cutoff (span_i +
     span_j + cutsub >= cut; two points never: their one term is the centre
-    distance), whose terms compute() must test, else all the others.
-    Positions, spans and axes: from geometry().
+    distance), whose terms compute() must test; the other list all the
+    others.  ``start[a]:start[a+1]`` are the entries of owned sub-particle a,
+    in TIERS tiers by their distance at the build: entries closer than the
+    sub-cutoff plus t + 1 TIERS-th of the segment skin end at
+    ``tier_end[a, t]`` (a step on which a's rod and any other came at most
+    that much closer to each other needs no more: rod_tiers()).
+    ``partner`` is the other sub-particle of each entry, ``kind`` (unless it
+    has length 1: one coefficient set) its coefficient slot (type pair;
+    point-point pairs, which interact within the pair cutoff, in the second
+    half of the slots).  A list that does not fit is counted, not written:
+    the caller grows it and builds again.  Positions, spans and axes: from
+    geometry().
     """
     nt1 = cut.shape[0]
-    cap = len(partner)
-    typed = len(kind) > 1                # else one coefficient set: no slot per entry
     nmax = 0
     for i in range(nlocal):
         nmax = max(nmax, numneigh[i])
-    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their slots and
-    slots = np.empty(nmax, np.int64)     # squared tier bounds (TIERS: the reach)
-    bound = np.empty((nmax, TIERS + 1))
-    cand = np.empty(0, np.int64)         # one row's candidates: partner, slot and tier
-    cslot = np.empty(0, np.int64)
-    ctier = np.empty(0, np.int64)
+    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their slots,
+    slots = np.empty(nmax, np.int64)     # lists (1: tested), sub-cutoffs (two
+    tested = np.empty(nmax, np.int64)    # points: the cutoff) and squared reach
+    inner = np.empty(nmax)
+    reachsq = np.empty(nmax)
+    per_w = TIERS / skin_seg
+    cand = np.empty((2, 0), np.int64)    # one row's candidates per list:
+    cslot = np.empty((2, 0), np.int64)   # partner, slot and tier
+    ctier = np.empty((2, 0), np.int64)
     count = np.zeros(TIERS, np.int64)
+    nc = np.zeros(2, np.int64)
     nent = 0
+    ncent = 0
     for i in range(nlocal):
         ti = atype[i]
         m = 0
@@ -121,31 +150,27 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
             j = neigh[jj]
             tj = atype[j]
             points = line[i] < 0 and line[j] < 0
-            if centre != (not points and sp[i] + sp[j] + cutsub[ti, tj] >= cut[ti, tj]):
-                continue
+            tested[m] = not points and sp[i] + sp[j] + cutsub[ti, tj] >= cut[ti, tj]
             if points:
-                reach = cut[ti, tj] + skin_seg
+                inner[m] = cut[ti, tj]
                 slots[m] = nt1 * nt1 + ti * nt1 + tj
             else:
-                reach = cutsub[ti, tj] + skin_seg
+                inner[m] = cutsub[ti, tj]
                 slots[m] = ti * nt1 + tj
             rods[m] = j
-            inner = reach - skin_seg           # the sub-cutoff (two points: the cutoff)
-            for level in range(TIERS + 1):
-                r = inner + level * skin_seg / TIERS if level else 0.0
-                bound[m, level] = r * r
+            reachsq[m] = (inner[m] + skin_seg) ** 2
             m += 1
         ncand = 0
         for q in range(m):
             ncand += dnum[rods[q]]
-        if len(cand) < ncand + 1:
-            cand = np.empty(2 * ncand + 1, np.int64)
-            cslot = np.empty(len(cand), np.int64)
-            ctier = np.empty(len(cand), np.int64)
+        if cand.shape[1] < ncand + 1:
+            cand = np.empty((2, 2 * ncand + 1), np.int64)
+            cslot = np.empty(cand.shape, np.int64)
+            ctier = np.empty(cand.shape, np.int64)
         for a in range(dfirst[i], dfirst[i] + dnum[i]):
             xa = sx[a]
             ya = sy[a]
-            c = 0
+            nc[:] = 0
             for q in range(m):
                 j = rods[q]
                 # sub-particle a must come within the reach of rod j's span
@@ -154,45 +179,36 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                 along = px * ux[j] + py * uy[j]
                 h = py * ux[j] - px * uy[j]
                 off = along - min(max(along, -sp[j]), sp[j])
-                if h * h + off * off >= bound[q, TIERS] * (1.0 + 1e-12):
+                if h * h + off * off >= reachsq[q] * (1.0 + 1e-12):
                     continue
                 b0 = dfirst[j]
                 blo, bhi = b0, b0 + dnum[j]
                 if dnum[j] >= PRUNE_MIN:
                     mlo, mhi = index_range(px, py, ux[j], uy[j], blen[line[j]], dnum[j],
-                                           bound[q, TIERS], math.sqrt(bound[q, TIERS]))
+                                           reachsq[q], math.sqrt(reachsq[q]))
                     blo, bhi = b0 + mlo, b0 + mhi
+                lst = tested[q]
+                c = nc[lst]
                 for b in range(blo, bhi):
                     dx = xa - sx[b]
                     dy = ya - sy[b]
                     rsq = dx * dx + dy * dy
-                    t = 0
-                    for level in range(1, TIERS):
-                        t += rsq >= bound[q, level]
-                    cand[c] = b
-                    cslot[c] = slots[q]
-                    ctier[c] = t
-                    c += rsq < bound[q, TIERS]
-            # the row's entries in tier order (a counting sort of a few terms)
-            start[a] = nent
-            for t in range(TIERS):
-                count[t] = 0
-            for e in range(c):
-                count[ctier[e]] += 1
-            for t in range(TIERS):
-                nent += count[t]
-                tier_end[a, t] = nent
-                count[t] = nent - count[t]        # where tier t's entries start
-            if nent <= cap:
-                for e in range(c):
-                    k = count[ctier[e]]
-                    partner[k] = cand[e]
-                    if typed:
-                        kind[k] = cslot[e]
-                    count[ctier[e]] = k + 1
+                    # tier: whole TIERS-ths of the skin beyond the sub-cutoff
+                    t = int((math.sqrt(rsq) - inner[q]) * per_w)
+                    cand[lst, c] = b
+                    cslot[lst, c] = slots[q]
+                    ctier[lst, c] = min(max(t, 0), TIERS - 1)
+                    c += rsq < reachsq[q]
+                nc[lst] = c
+            nent = _sort_row(a, nc[0], cand[0], cslot[0], ctier[0], count, start,
+                             tier_end, partner, kind, nent)
+            ncent = _sort_row(a, nc[1], cand[1], cslot[1], ctier[1], count, cstart,
+                              ctier_end, cpartner, ckind, ncent)
     if nlocal:
-        start[dfirst[nlocal - 1] + dnum[nlocal - 1]] = nent
-    return nent
+        last = dfirst[nlocal - 1] + dnum[nlocal - 1]
+        start[last] = nent
+        cstart[last] = ncent
+    return nent, ncent
 
 
 @njit(cache=True, error_model="numpy")

@@ -14,29 +14,23 @@ class TermList:
         self.partner = np.zeros(1024, np.uint32)
         self.kind = np.zeros(1024, np.int32)
 
-    def build(self, pair, nall, nown, typed, shape, centre):
-        """Fill the list for this neighbor build, grown until it fits
-        (``shape``: the rods' spans and axes, kernel.geometry)."""
-        sim = pair.sim
-        atom, nb = sim.atom, sim.neighbor
-        nkind = len(self.partner) if typed else 1       # 1: no slot per entry
-        if len(self.kind) != nkind:
-            self.kind = np.zeros(nkind, np.int32)
+    def reset(self, nown, typed):
+        """Rows for ``nown`` owned sub-particles; a slot per entry if ``typed``."""
         # unsigned: the step's loop indexes partner[] with no wrap-around test
         self.start = np.zeros(nown + 1, np.uint32)
         self.tier_end = np.zeros((nown, kernel.TIERS), np.uint32)
-        while True:
-            dnum, dfirst, _, _, sx, sy = pair._subparticles(nall)
-            nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.type,
-                                atom.nlocal, nb.neigh, nb.firstneigh, nb.numneigh,
-                                pair.cut, pair.cutsub, nb.skin_seg, dnum, dfirst, sx, sy,
-                                *shape, self.start, self.tier_end, self.partner,
-                                self.kind, centre)
-            if nent <= len(self.partner):
-                return
-            self.partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
-            if typed:
-                self.kind = np.zeros(len(self.partner), np.int32)
+        nkind = len(self.partner) if typed else 1       # 1: no slot per entry
+        if len(self.kind) != nkind:
+            self.kind = np.zeros(nkind, np.int32)
+
+    def fits(self, nent, typed):
+        """Whether ``nent`` entries were written; else grow for the next try."""
+        if nent <= len(self.partner):
+            return True
+        self.partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
+        if typed:
+            self.kind = np.zeros(len(self.partner), np.int32)
+        return False
 
     def arrays(self):
         return self.start, self.tier_end, self.partner, self.kind
@@ -67,23 +61,31 @@ class SubPairList:
            *self.plain.arrays(), *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
-        atom = pair.sim.atom
+        atom, nb = pair.sim.atom, pair.sim.neighbor
         n = atom.nlocal
-        dnum, dfirst = pair._subparticles(nall)[:2]
+        sub = pair._subparticles(nall)
+        dnum, dfirst = sub[:2]
         nown = int(dfirst[n - 1] + dnum[n - 1]) if n else 0
         self.coeffs = self.coefficient_slots(pair, nall)
         typed = len(self.coeffs[0]) > 1
         shape = kernel.geometry(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall,
-                                *pair._subparticles(nall))
-        self.plain.build(pair, nall, nown, typed, shape, False)
-        self.tested.build(pair, nall, nown, typed, shape, True)
+                                *sub)
+        ok = False
+        while not ok:                 # until both lists fit
+            self.plain.reset(nown, typed)
+            self.tested.reset(nown, typed)
+            nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.type, n,
+                                nb.neigh, nb.firstneigh, nb.numneigh, pair.cut,
+                                pair.cutsub, nb.skin_seg, dnum, dfirst, sub[4], sub[5],
+                                *shape, *self.plain.arrays(), *self.tested.arrays())
+            ok = self.plain.fits(nent[0], typed) & self.tested.fits(nent[1], typed)
         nsub = int(dnum.sum())
         self.rod = np.repeat(np.arange(nall), dnum).astype(np.int64)
         self.sfx = np.zeros(nsub)
         self.sfy = np.zeros(nsub)
         self.tier = np.zeros(n, np.int64)       # per owned rod, each step
         self.dl = kernel.scaled_offsets(atom.line, atom.avec.length, nall, dnum, dfirst)
-        self.key = (pair.sim.neighbor.ncalls, nall)
+        self.key = (nb.ncalls, nall)
 
     @staticmethod
     def coefficient_slots(pair, nall):
