@@ -6,21 +6,60 @@ import numpy as np
 from numba import njit
 
 
+# sin and cos as polynomials on [-pi/4, pi/4] after a quadrant reduction
+# (fdlibm's kernel coefficients; pi/2 split in two parts), branch-free: libm's
+# sin and cos are calls the compiler cannot vectorise, 85% of rod_ends' time
+PIO2_HI = 1.57079632673412561417e+00     # pi/2 to 33 bits (q PIO2_HI exact)
+PIO2_LO = 6.07710050650619224932e-11     # pi/2 - PIO2_HI
+S1, S2, S3, S4, S5, S6 = (-1.66666666666666324348e-01, 8.33333333332248946124e-03,
+                          -1.98412698298579493134e-04, 2.75573137070700676789e-06,
+                          -2.50507602534068634195e-08, 1.58969099521155010221e-10)
+C1, C2, C3, C4, C5, C6 = (4.16666666666666019037e-02, -1.38888888888741095749e-03,
+                          2.48015872894767294178e-05, -2.75573143513906633035e-07,
+                          2.08757232129817482790e-09, -1.13596475577881948265e-11)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def sincos(t):
+    """(sin t, cos t) within 2.3e-16 of libm's for |t| <= pi (angles are
+    kept in (-pi, pi]); accuracy degrades slowly beyond."""
+    q = math.floor(t * (2.0 / math.pi) + 0.5)
+    r = (t - q * PIO2_HI) - q * PIO2_LO
+    z = r * r
+    s = r + r * z * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))))
+    c = 1.0 - 0.5 * z + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))))
+    m = q - 4.0 * math.floor(0.25 * q)          # quadrant 0..3
+    odd = (m == 1.0) | (m == 3.0)
+    sn = c if odd else s
+    cs = s if odd else c
+    return (-sn if m >= 2.0 else sn), (-cs if (m == 1.0) | (m == 2.0) else cs)
+
+
 @njit(cache=True, error_model="numpy")
 def rod_ends(x, line, blen, btheta, nall):
     """(end1x, end1y, end2x, end2y, half length) of every atom, owned and
-    ghost; a point particle (line < 0) has both ends at its centre."""
-    ends = np.empty((nall, 5))
+    ghost; a point particle (line < 0) has both ends at its centre.
+
+    Three loops: the bonus gather, the half axes (vectorised), the ends."""
+    h = np.empty(nall)
+    th = np.empty(nall)
     for i in range(nall):
         b = line[i]
-        h = 0.5 * blen[b] if b >= 0 else 0.0
-        c = math.cos(btheta[b]) * h if b >= 0 else 0.0
-        s = math.sin(btheta[b]) * h if b >= 0 else 0.0
-        ends[i, 0] = x[i, 0] - c
-        ends[i, 1] = x[i, 1] - s
-        ends[i, 2] = x[i, 0] + c
-        ends[i, 3] = x[i, 1] + s
-        ends[i, 4] = h
+        h[i] = 0.5 * blen[b] if b >= 0 else 0.0
+        th[i] = btheta[b] if b >= 0 else 0.0
+    hc = np.empty(nall)
+    hs = np.empty(nall)
+    for i in range(nall):
+        s, c = sincos(th[i])
+        hc[i] = c * h[i]
+        hs[i] = s * h[i]
+    ends = np.empty((nall, 5))
+    for i in range(nall):
+        ends[i, 0] = x[i, 0] - hc[i]
+        ends[i, 1] = x[i, 1] - hs[i]
+        ends[i, 2] = x[i, 0] + hc[i]
+        ends[i, 3] = x[i, 1] + hs[i]
+        ends[i, 4] = h[i]
     return ends
 
 
