@@ -41,19 +41,22 @@ class FixGravity(Fix):
         if norm == 0.0:
             raise DemError("Illegal fix gravity command: zero direction vector")
         self.direction = vec[:2] / norm
+        # a constant magnitude: the acceleration as two floats, once (the
+        # per-step call is then the kernel alone)
+        self.const = None if self.var else self._acc()
 
     def _acc(self):
         g = self.sim.variable.compute_equal(self.var) if self.var else self.magnitude
-        return float(g) * self.direction
+        return float(g * self.direction[0]), float(g * self.direction[1])
 
     def setup(self):
         self.post_force()
 
     def post_force(self):
         atom = self.sim.atom
-        acc = self._acc()
-        body_forces.gravity(atom.f, atom.rmass, atom.mask, np.int64(self.groupbit),
-                            atom.nlocal, float(acc[0]), float(acc[1]))
+        ax, ay = self.const or self._acc()
+        body_forces.gravity(atom.f, atom.rmass, atom.mask, self.groupbit, atom.nlocal,
+                            ax, ay)
 
     def scalar(self):
         sim = self.sim
@@ -61,7 +64,7 @@ class FixGravity(Fix):
         n = atom.nlocal
         sel = (atom.mask[:n] & self.groupbit) != 0
         x = sim.domain.unmap(atom.x[:n][sel], atom.image[:n][sel])
-        local = -float(np.sum(atom.rmass[:n][sel] * (x @ self._acc())))
+        local = -float(np.sum(atom.rmass[:n][sel] * (x @ np.array(self._acc()))))
         return float(sim.world.allreduce(local))
 
 
