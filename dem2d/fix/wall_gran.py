@@ -100,6 +100,10 @@ class FixWallGran(Fix):
         self.origin = self.walls.copy()
         self.wvel = np.zeros((2, 2))       # wall velocities (x, y)
         self._keywords(args[at + 3:], wall)
+        # walls at rest need no per-step update (nor the order check, whose
+        # NumPy reduction cost more than a floor's contacts on a pile)
+        self.at_rest = all(m == FIXED for m in self.mode)
+        self.both = bool(self.has.all())
         self.prev = np.full(2, np.nan)     # v_ walls: position at the last step
         self.t0 = self._time()
         self._install_history()
@@ -243,6 +247,8 @@ class FixWallGran(Fix):
 
     def _move(self, update):
         """Wall positions and normal velocities at the current step."""
+        if self.at_rest:
+            return
         sim = self.sim
         d = self.dim
         t = self._time() - self.t0
@@ -260,7 +266,7 @@ class FixWallGran(Fix):
                 if update and not np.isnan(self.prev[w]):
                     self.wvel[w, d] = (pos - self.prev[w]) / sim.update.dt
                 self.walls[w] = self.prev[w] = pos
-        if self.has.all() and self.walls[0] >= self.walls[1]:
+        if self.both and self.walls[0] >= self.walls[1]:
             raise DemError(f"Fix wall/gran {self.id}: lo wall {self.walls[0]:g} is no "
                            f"longer below hi wall {self.walls[1]:g} at step "
                            f"{sim.update.ntimestep}")
