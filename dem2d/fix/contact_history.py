@@ -87,16 +87,11 @@ class FixContactHistory(Fix):
         kernel.from_rows(self.partner, self.term, self.disp, n, atom.tag, nb.neigh,
                          nb.firstneigh, nb.numneigh, self.hdisp, self.hact)
         self.partner[:] = -1
-        self.owner = np.repeat(np.arange(n, dtype=np.int64), nb.numneigh[:n])
-        self.ptag = atom.tag[nb.neigh[:nent]].astype(np.int64)
-        self.otag = atom.tag[self.owner].astype(np.int64)
         # newton off computes a pair with a ghost on both sides: owned pairs
         # then keep a mirror copy with the partner too (LAMMPS does the same)
-        if self.sim.force.newton_pair:
-            self.mirror = np.full(nent, -1, np.int64)
-        else:
-            j = nb.neigh[:nent].astype(np.int64)
-            self.mirror = np.where(j < n, j, -1)
+        self.owner, self.ptag, self.otag, self.mirror = kernel.entries(
+            atom.tag, nb.neigh, nb.firstneigh, nb.numneigh, n, nent,
+            bool(self.sim.force.newton_pair))
         self.nent = nent
         self.state = "neigh"
         self.built_for = nb.ncalls
@@ -108,7 +103,8 @@ class FixContactHistory(Fix):
                                     self.partner.shape[0])
         need = int(count.max()) if len(count) else 0
         self._grow_columns(need)
-        self.partner[:] = -1
+        # the rows are empty: prepare() cleared them when it moved them onto
+        # the list, and nothing writes rows in the "neigh" form
         kernel.to_rows(self.hdisp, self.hact, self.owner, self.ptag, self.mirror,
                        self.otag, self.nent, self.partner, self.term, self.disp)
         self.state = "atom"

@@ -2,7 +2,8 @@
 
 Per entry (one neighbor pair jj, four terms k): hdisp[4 jj + k] (2 floats),
 hact[4 jj + k] (touching).  Per owned rod i, up to maxc rows:
-partner[i, s] (tag, -1 = empty), term[i, s], disp[i, s] (2 floats).
+partner[i, s] (tag, -1 = empty), term[i, s], disp[i, s] (2 floats); a rod's
+rows are filled from slot 0 on, so its first empty slot ends them.
 """
 
 import numpy as np
@@ -15,12 +16,30 @@ def count_active(hact, owner, mirror, nent, nrod):
     copies it keeps of pairs computed by an owned partner (mirror[m] >= 0)."""
     count = np.zeros(nrod, np.int64)
     for m in range(nent):
-        for k in range(4):
-            if hact[4 * m + k]:
-                count[owner[m]] += 1
-                if mirror[m] >= 0:
-                    count[mirror[m]] += 1
+        # summed, not tested term by term: whether a term touches is unpredictable
+        c = np.int64(hact[4 * m]) + hact[4 * m + 1] + hact[4 * m + 2] + hact[4 * m + 3]
+        count[owner[m]] += c
+        if mirror[m] >= 0:
+            count[mirror[m]] += c
     return count
+
+
+@njit(cache=True, error_model="numpy")
+def entries(tag, neigh, firstneigh, numneigh, nlocal, nent, newton):
+    """Per list entry: owner rod, partner tag, owner tag, and (newton off, an
+    owned partner) the partner's index for the mirror copy, else -1."""
+    owner = np.empty(nent, np.int64)
+    ptag = np.empty(nent, np.int64)
+    otag = np.empty(nent, np.int64)
+    mirror = np.empty(nent, np.int64)
+    for i in range(nlocal):
+        for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
+            j = neigh[jj]
+            owner[jj] = i
+            ptag[jj] = tag[j]
+            otag[jj] = tag[i]
+            mirror[jj] = j if not newton and j < nlocal else -1
+    return owner, ptag, otag, mirror
 
 
 @njit(cache=True, error_model="numpy")
@@ -67,7 +86,7 @@ def from_rows(partner, term, disp, nlocal, tag, neigh, firstneigh, numneigh,
         for s in range(maxc):
             p = partner[i, s]
             if p < 0:
-                continue
+                break                       # rows are a prefix (module docstring)
             for jj in range(firstneigh[i], firstneigh[i] + numneigh[i]):
                 if tag[neigh[jj]] == p:
                     h = 4 * jj + term[i, s]
