@@ -14,7 +14,6 @@ LAMMPS's newer AtomVec styles:
 import numpy as np
 
 from .errors import DemError
-from .kernels import comm as kcomm
 
 FIELDS_COMM = ("x", "theta")                     # kernels/comm.py packs these
 FIELDS_COMM_VEL = ("x", "theta", "v", "omega")
@@ -170,42 +169,6 @@ class AtomVecLine:
             arr[first:first + n] = buf[:, cols[name]]
         return cols
 
-    # ---- forward communication (x, theta; + v, omega) ----------------------
-    def pack_comm(self, idx, shift=None, vel=False):
-        atom = self.atom
-        buf = np.empty((len(idx), 6 if vel else 3))
-        sx, sy = (0.0, 0.0) if shift is None else (float(shift[0]), float(shift[1]))
-        kcomm.pack_comm(atom.x, atom.v, atom.omega, atom.line, self.theta,
-                        np.asarray(idx, np.int64), sx, sy, vel, buf)
-        return buf
-
-    def unpack_comm(self, first, buf, vel=False):
-        atom = self.atom
-        kcomm.unpack_comm(atom.x, atom.v, atom.omega, atom.line, self.theta, first,
-                          buf, vel)
-
-    def pack_comm_vel(self, idx, shift=None, vshift=None):
-        buf = self.pack_comm(idx, shift, vel=True)
-        if vshift is not None:
-            buf[:, 3:5] += vshift
-        return buf
-
-    def unpack_comm_vel(self, first, buf):
-        self.unpack_comm(first, buf, vel=True)
-
-    # ---- reverse communication (f, torque) -------------------------------
-    def pack_reverse(self, first, n):
-        atom = self.atom
-        buf = np.empty((n, 3))
-        buf[:, :2] = atom.f[first:first + n]
-        buf[:, 2] = atom.torque[first:first + n]
-        return buf
-
-    def unpack_reverse(self, idx, buf):
-        """Sum rows onto atoms ``idx`` (an atom may be listed twice)."""
-        kcomm.unpack_reverse(self.atom.f, self.atom.torque,
-                             np.asarray(idx, np.int64), buf)
-
     # ---- borders (ghost creation) ----------------------------------------
     def pack_border(self, idx, shift=None):
         return self._pack(FIELDS_BORDER, idx, shift)
@@ -223,6 +186,31 @@ class AtomVecLine:
         cols = self._unpack_into(fields, first, buf)
         atom.nghost += n
         self._bonus_from_rows(first, buf, cols, ghost=True)
+
+    def copy_border(self, idx, shift, vshift=None, vel=False):
+        """Append ghosts that are images of this rank's own atoms ``idx`` (a
+        swap to the rank itself): the border fields copied array to array,
+        the same values as unpack_border(pack_border(...)) without the buffer."""
+        atom = self.atom
+        fields = FIELDS_BORDER_VEL if vel else FIELDS_BORDER
+        first = atom.nall
+        n = len(idx)
+        atom.grow(first + n)
+        new = slice(first, first + n)
+        for name in fields:
+            if name not in BONUS_FIELDS:
+                arr = getattr(atom, name)
+                arr[new] = arr[idx]
+        atom.x[new] += shift
+        if vel and vshift is not None:
+            atom.v[new] += vshift
+        atom.nghost += n
+        line = atom.line[idx]
+        rows = np.flatnonzero(line >= 0)
+        atom.line[new] = -1
+        src = line[rows]
+        self.nghost_bonus += self._append_bonus(first + rows, self.length[src],
+                                                self.theta[src])
 
     def _bonus_from_rows(self, first, buf, cols, ghost):
         atom = self.atom

@@ -8,7 +8,7 @@ swaps to refresh ghost x and theta (and v, omega with ``comm_modify vel yes``);
 their owners.  One rank runs the same swaps, sending to itself without MPI;
 consecutive swaps to the rank itself are replayed by one kernel call, with no
 buffers (``SelfRun``), and the two swaps of a hop to the same other rank (2
-ranks along a periodic dimension) travel as one message each way (``SwapPair``).
+ranks along a periodic dimension) travel as one message each way (``Remote``).
 
 Triclinic boxes (tilt xy) are cut in fractional ("lamda") coordinates, as
 LAMMPS does: ``sublo``/``subhi`` are then lamda bounds, subdomains are slabs of
@@ -48,28 +48,47 @@ class Swap:
         self.hop = hop          # (dimension, hop): the two swaps of a hop share it
 
 
-class SwapPair:
-    """The two swaps of one hop when both go to and come from the same other
-    rank (a periodic dimension cut in two): the second swap's atoms were never
-    received by the first, so forward and reverse comm send both in one
-    message each way instead of two (the other rank bundles the same two, in
-    the same order)."""
-    __slots__ = ("swaps", "proc", "nrecv", "nsend")
+class Remote:
+    """A run of swaps exchanged with one other rank as one message each way:
+    one swap, or the two swaps of a hop when both go to and come from the
+    same rank (a periodic dimension cut in two; the second swap's atoms were
+    never received by the first, and the other rank bundles the same two in
+    the same order).  Flat send lists and buffers kept from borders to the
+    next borders, so forward and reverse comm are one pack kernel, one
+    Sendrecv and one unpack kernel each, with nothing allocated per step."""
+    __slots__ = ("swaps", "dest", "src", "sendlist", "start", "rstart", "first",
+                 "pbc", "nsend", "nrecv", "fsend", "frecv", "rsend", "rrecv")
 
-    def __init__(self, a, b):
-        self.swaps = (a, b)
-        self.proc = a.sendproc
-        self.nrecv = a.nrecv + b.nrecv
-        self.nsend = len(a.sendlist) + len(b.sendlist)
+    def __init__(self, swaps):
+        self.swaps = swaps
+        self.dest, self.src = swaps[0].sendproc, swaps[0].recvproc
+        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
+        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
+        self.rstart = np.cumsum([0] + [s.nrecv for s in swaps]).astype(np.int64)
+        self.first = np.array([s.first for s in swaps], np.int64)
+        self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
+        self.nsend, self.nrecv = int(self.start[-1]), int(self.rstart[-1])
+        self.fsend, self.frecv = None, None
+        self.rsend, self.rrecv = np.empty((self.nrecv, 3)), np.empty((self.nsend, 3))
+
+    def forward_buffers(self, width):
+        """Send and receive buffers of forward comm (3 or 6 columns)."""
+        if self.fsend is None or self.fsend.shape[1] != width:
+            self.fsend = np.empty((self.nsend, width))
+            self.frecv = np.empty((self.nrecv, width))
+        return self.fsend, self.frecv
 
 
 class SelfRun:
     """Consecutive swaps a rank sends to itself, as flat arrays, so that
-    forward and reverse comm replay them in one kernel call each."""
-    __slots__ = ("swaps", "sendlist", "start", "first", "pbc")
+    forward and reverse comm replay them in one kernel call each (and each
+    swap as a Remote to itself, for the velocity shifts of ``fix deform
+    remap v``, which go through a buffer)."""
+    __slots__ = ("swaps", "sendlist", "start", "first", "pbc", "singles")
 
     def __init__(self, swaps):
         self.swaps = swaps
+        self.singles = tuple(Remote([s]) for s in swaps)
         self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
         self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
         self.first = np.array([s.first for s in swaps], np.int64)
@@ -298,6 +317,7 @@ class Comm:
         avec.clear_bonus()
         self.swaps = []
         cuts = self.ghost_cutoffs()
+        me = self.cart.Get_rank()
         for d in range(2):
             c = cuts[d]
             # the same number of hops on every rank: the thinnest slab decides
@@ -327,14 +347,16 @@ class Comm:
                         if not dom.periodicity[d]:
                             sel = sel[:0]
                         pbc[d] = -sign
-                    if vel:
-                        buf = pack(sel, self.shift(pbc), self.vshift(pbc, sel))
-                    else:
-                        buf = pack(sel, self.shift(pbc))
-                    rbuf = self._sendrecv(buf, dest, src, 30 + d)
+                    vs = self.vshift(pbc, sel) if vel else None
                     first = atom.nall
-                    if rbuf is not None and len(rbuf):
-                        avec.unpack_border(rbuf, vel=vel)
+                    if dest == src == me:
+                        avec.copy_border(sel, self.shift(pbc), vs, vel)
+                    else:
+                        buf = pack(sel, self.shift(pbc), vs) if vel else \
+                            pack(sel, self.shift(pbc))
+                        rbuf = self._sendrecv(buf, dest, src, 30 + d)
+                        if rbuf is not None and len(rbuf):
+                            avec.unpack_border(rbuf, vel=vel)
                     nrecv = atom.nall - first
                     self.swaps.append(Swap(dest, src, sel, pbc, first, nrecv, (d, hop)))
                     new.append(np.arange(first, first + nrecv))
@@ -345,10 +367,10 @@ class Comm:
 
     def _make_plan(self):
         """The swaps in order, runs of swaps to this rank itself merged into
-        one SelfRun each (the only kind on one rank), the two swaps of a hop
-        to and from one other rank into a SwapPair."""
+        one SelfRun each (the only kind on one rank), every other swap a
+        Remote, the two swaps of a hop to and from one other rank one Remote."""
         me = self.cart.Get_rank()
-        plan, run = [], []
+        plan, run, remote = [], [], []
         for sw in self.swaps:
             if sw.sendproc == me and sw.recvproc == me:
                 run.append(sw)
@@ -356,58 +378,56 @@ class Comm:
             if run:
                 plan.append(SelfRun(run))
                 run = []
-            last = plan[-1] if plan else None
-            if isinstance(last, Swap) and last.hop == sw.hop and \
-                    last.sendproc == last.recvproc == sw.sendproc == sw.recvproc:
-                plan[-1] = SwapPair(last, sw)
+            last = remote[-1] if remote and plan and plan[-1] is remote[-1] else None
+            if last is not None and len(last) == 1 and last[0].hop == sw.hop and \
+                    last[0].sendproc == last[0].recvproc == sw.sendproc == sw.recvproc:
+                last.append(sw)
                 continue
-            plan.append(sw)
+            remote.append([sw])
+            plan.append(remote[-1])
         if run:
             plan.append(SelfRun(run))
-        return plan
+        return [Remote(p) if isinstance(p, list) else p for p in plan]
 
     def forward_comm(self):
         """Refresh ghost x, theta (and v, omega if ghost velocities are on)."""
         atom = self.sim.atom
-        avec = atom.avec
+        theta = atom.avec.theta
         dom = self.sim.domain
         vel = self.ghost_velocity
+        vremap = vel and dom.deform_vremap
         lx, ly = dom.prd
         for s in self.plan:
-            if isinstance(s, SelfRun) and not (vel and dom.deform_vremap):
-                kcomm.forward_self(atom.x, atom.v, atom.omega, atom.line, avec.theta,
-                                   s.sendlist, s.start, s.first, s.pbc, lx, ly,
-                                   dom.xy, vel)
+            if isinstance(s, SelfRun) and not vremap:
+                kcomm.forward_self(atom.x, atom.v, atom.omega, atom.line, theta,
+                                   s.sendlist, s.start, s.first, s.pbc, lx, ly, dom.xy,
+                                   vel)
                 continue
-            if isinstance(s, SwapPair):
-                self._forward_pair(s, vel)
-                continue
-            for sw in (s.swaps if isinstance(s, SelfRun) else (s,)):
-                self._unpack_forward(sw, self._exchange_known(
-                    self._pack_forward(sw, vel), sw.sendproc, sw.recvproc, sw.nrecv, 40),
-                    vel)
+            # swap by swap: a later swap to the rank itself may send ghosts
+            # an earlier one made
+            for r in (s.singles if isinstance(s, SelfRun) else (s,)):
+                self._forward_remote(r, vel, vremap, lx, ly)
 
-    def _pack_forward(self, s, vel):
-        avec = self.sim.atom.avec
-        if vel:
-            return avec.pack_comm_vel(s.sendlist, self.shift(s.pbc),
-                                      self.vshift(s.pbc, s.sendlist))
-        return avec.pack_comm(s.sendlist, self.shift(s.pbc))
-
-    def _unpack_forward(self, s, rbuf, vel):
-        avec = self.sim.atom.avec
-        if s.nrecv:
-            if vel:
-                avec.unpack_comm_vel(s.first, rbuf)
-            else:
-                avec.unpack_comm(s.first, rbuf)
-
-    def _forward_pair(self, p, vel):
-        a, b = p.swaps
-        buf = np.concatenate([self._pack_forward(a, vel), self._pack_forward(b, vel)])
-        rbuf = self._exchange_known(buf, p.proc, p.proc, p.nrecv, 40)
-        self._unpack_forward(a, rbuf[:a.nrecv], vel)
-        self._unpack_forward(b, rbuf[a.nrecv:], vel)
+    def _forward_remote(self, r, vel, vremap, lx, ly):
+        """One Remote's forward comm: pack, (velocity shifts,) send, unpack."""
+        atom = self.sim.atom
+        theta = atom.avec.theta
+        xy = self.sim.domain.xy
+        send, recv = r.forward_buffers(6 if vel else 3)
+        kcomm.pack_forward(atom.x, atom.v, atom.omega, atom.line, theta, r.sendlist,
+                           r.start, r.pbc, lx, ly, xy, vel, send)
+        if vremap:
+            for k, sw in enumerate(r.swaps):
+                vs = self.vshift(sw.pbc, sw.sendlist)
+                if vs is not None:
+                    send[r.start[k]:r.start[k + 1], 3:5] += vs
+        if r.dest == r.src == self.cart.Get_rank():
+            recv = send
+        else:
+            self.cart.Sendrecv(send, dest=r.dest, sendtag=40, recvbuf=recv,
+                               source=r.src, recvtag=40)
+        kcomm.unpack_forward(atom.x, atom.v, atom.omega, atom.line, theta, r.first,
+                             r.rstart, recv, vel)
 
     def ghost_cutoffs(self):
         """Ghost cutoff per dimension in the units of sublo/subhi."""
@@ -460,26 +480,14 @@ class Comm:
     def reverse_comm(self):
         """Sum ghost forces and torques back onto the atoms they are images of."""
         atom = self.sim.atom
-        avec = atom.avec
         for s in reversed(self.plan):
             if isinstance(s, SelfRun):
                 kcomm.reverse_self(atom.f, atom.torque, s.sendlist, s.start, s.first)
                 continue
-            if isinstance(s, SwapPair):
-                # backwards, as the swaps one by one: the second, then the first
-                second, first = reversed(s.swaps)
-                buf = np.concatenate([avec.pack_reverse(second.first, second.nrecv),
-                                      avec.pack_reverse(first.first, first.nrecv)])
-                rbuf = self._exchange_known(buf, s.proc, s.proc, s.nsend, 50)
-                n2 = len(second.sendlist)
-                avec.unpack_reverse(second.sendlist, rbuf[:n2])
-                avec.unpack_reverse(first.sendlist, rbuf[n2:])
-                continue
-            buf = avec.pack_reverse(s.first, s.nrecv)
-            rbuf = self._exchange_known(buf, s.recvproc, s.sendproc,
-                                        len(s.sendlist), 50)
-            if len(s.sendlist):
-                avec.unpack_reverse(s.sendlist, rbuf)
+            kcomm.pack_reverse(atom.f, atom.torque, s.first, s.rstart, s.rsend)
+            self.cart.Sendrecv(s.rsend, dest=s.src, sendtag=50, recvbuf=s.rrecv,
+                               source=s.dest, recvtag=50)
+            kcomm.unpack_reverse(atom.f, atom.torque, s.sendlist, s.start, s.rrecv)
 
     # ---- transport -------------------------------------------------------------
     def allreduce_scalar(self, value, op):
