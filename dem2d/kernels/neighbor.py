@@ -139,6 +139,7 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
                     and (mask[i] & exclude_mol_bits) and (mask[j] & exclude_mol_bits):
                 continue
             cs = cutsegsq[ti, tj]
+            keep = True
             # two points (half length 0) are kept by the centre cutoff
             if cs > 0.0 and (ends[i, 4] > 0.0 or ends[j, 4] > 0.0):
                 # the gap between bounding boxes bounds the segment distance
@@ -147,16 +148,17 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
                          hxi0 - max(ends[j, 0], ends[j, 2]), 0.0)
                 gy = max(min(ends[j, 1], ends[j, 3]) - hyi1,
                          hyi0 - max(ends[j, 1], ends[j, 3]), 0.0)
-                if gx * gx + gy * gy >= cs * (1.0 + 1e-12):
-                    continue
+                keep = not gx * gx + gy * gy >= cs * (1.0 + 1e-12)
             else:
                 cs = -1.0
+            # queued whether kept or not, the slot reused when not: no
+            # branch on the box test, which goes either way at random
             for e in range(4):
                 pend[e, q] = ends[i, e]
                 pend[4 + e, q] = ends[j, e]
             pj[q] = j
             pcut[q] = cs
-            q += 1
+            q += keep
         numneigh[i] = q           # end of row i in the queue until emitted
     return emit_rows(row0, nlocal, q, pend, pj, pcut, pd2, n, neigh, numneigh,
                      firstneigh, segd2)
