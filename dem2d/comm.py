@@ -84,15 +84,22 @@ class SelfRun:
     forward and reverse comm replay them in one kernel call each (and each
     swap as a Remote to itself, for the velocity shifts of ``fix deform
     remap v``, which go through a buffer)."""
-    __slots__ = ("swaps", "sendlist", "start", "first", "pbc", "singles")
+    __slots__ = ("swaps", "sendlist", "start", "first", "pbc", "_singles")
 
     def __init__(self, swaps):
         self.swaps = swaps
-        self.singles = tuple(Remote([s]) for s in swaps)
+        self._singles = None
         self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
         self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
         self.first = np.array([s.first for s in swaps], np.int64)
         self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
+
+    @property
+    def singles(self):
+        """The swaps as Remotes to this rank, made when first needed."""
+        if self._singles is None:
+            self._singles = tuple(Remote([s]) for s in self.swaps)
+        return self._singles
 
 
 class Comm:
