@@ -151,10 +151,15 @@ class Verlet:
             modify.call("initial_integrate")
             modify.call("post_integrate")
             timer.stamp("Modify")
-            if neighbor.decide():
-                timer.stamp("Neigh")
+            # the rebuild test (with its reduction) and pbc count as Other,
+            # where LAMMPS's Verlet leaves them
+            rebuild = neighbor.decide()
+            timer.stamp()
+            if rebuild:
                 domain.pbc()
+                timer.stamp()
                 modify.call("pre_exchange")            # fix balance
+                timer.stamp("Modify")
                 comm.exchange()
                 if atom.sort_due(step):
                     atom.sort()
@@ -165,7 +170,6 @@ class Verlet:
                 neighbor.build()
                 timer.stamp("Neigh")
             else:
-                timer.stamp("Neigh")
                 comm.forward_comm()
                 timer.stamp("Comm")
             self.force_compute(step)
