@@ -24,7 +24,6 @@ import numpy as np
 from numba import njit
 
 from .line_lj import index_range, place, PRUNE_MIN
-from .geometry import sincos
 from .neighbor import turn
 
 FASTMATH = {"reassoc", "contract", "nsz"}
@@ -46,21 +45,23 @@ def scaled_offsets(line, blen, nall, dnum, dfirst):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy, c, s):
-    """place() from scaled_offsets(), with the axes' cosines and sines from
-    geometry.sincos in a loop the compiler vectorises (libm's are calls, half
-    of place()'s time): the same positions to a few units of round-off.
-    ``c`` and ``s``: scratch, one per atom."""
+def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy):
+    """place() from scaled_offsets(): bit for bit the same positions.  The
+    cosines and sines stay libm's (opaque calls, the same bits wherever they
+    are compiled): a branch-free polynomial, vectorised here, differed from
+    the rod-pair kernel's placing by an ulp, so a restart (whose first step
+    tallies energy with that kernel) no longer continued a run exactly."""
     for i in range(nall):
-        c[i] = btheta[line[i]] if line[i] >= 0 else 0.0
-    for i in range(nall):
-        s[i], c[i] = sincos(c[i])
-    for i in range(nall):
+        c = 1.0
+        s = 0.0
+        if line[i] >= 0:
+            c = math.cos(btheta[line[i]])
+            s = math.sin(btheta[line[i]])
         xi = x[i, 0]
         yi = x[i, 1]
         for m in range(dfirst[i], dfirst[i] + dnum[i]):
-            ox[m] = dl[m] * c[i]
-            oy[m] = dl[m] * s[i]
+            ox[m] = dl[m] * c
+            oy[m] = dl[m] * s
             sx[m] = xi + ox[m]
             sy[m] = yi + oy[m]
 
@@ -288,15 +289,15 @@ def _make(uniform):
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, dl, btheta, nall, nrod, dnum, dfirst,
-                ox, oy, sx, sy, sfx, sfy, cos, sin, xhold, thetahold, halflen, nlocal,
-                far, width, tier, start, tier_end, partner, kind, cstart, ctier_end,
+                ox, oy, sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far,
+                width, tier, start, tier_end, partner, kind, cstart, ctier_end,
                 cpartner, ckind, rod, csq, term1, term2, centsq):
         """Add the forces and torques of this step's terms to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off): the list of rod
         pairs that need no centre test, then the ``c`` list of those that do,
         each row to the tier its rod needs (rod_tiers(), into ``tier``);
-        ``dl``: scaled_offsets(); ``cos``, ``sin``: scratch per atom.
+        ``dl``: scaled_offsets().
 
         The force of each term goes to its two sub-particles (partner indices
         are unsigned: no wrap-around test per term), then each rod sums its
@@ -304,7 +305,7 @@ def _make(uniform):
         follows IEEE, as in the rod-pair kernel: two sub-particles at zero
         distance give a NaN force for the run's finite-force check.
         """
-        place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy, cos, sin)
+        place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy)
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0

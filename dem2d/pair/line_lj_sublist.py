@@ -56,9 +56,8 @@ class SubPairList:
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
         fn(atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall, nrod,
-           *pair._subparticles(nall), self.sfx, self.sfy, self.cos, self.sin, nb.xhold,
-           nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
-           nb.skin_seg / kernel.TIERS, self.tier,
+           *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold, nb.thetahold,
+           atom.radius, atom.nlocal, nb.drift_one, nb.skin_seg / kernel.TIERS, self.tier,
            *self.plain.arrays(), *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
@@ -85,8 +84,6 @@ class SubPairList:
         self.sfx = np.zeros(nsub)
         self.sfy = np.zeros(nsub)
         self.tier = np.zeros(n, np.int64)       # per owned rod, each step
-        self.cos = np.zeros(nall)               # scratch of the placing, per atom
-        self.sin = np.zeros(nall)
         self.dl = kernel.scaled_offsets(atom.line, atom.avec.length, nall, dnum, dfirst)
         self.key = (nb.ncalls, nall)
 
