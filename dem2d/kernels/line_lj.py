@@ -56,6 +56,12 @@ def subparticles(line, blen, atype, subsize, nall):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def sub_offset(m, n):
+    """Where sub-particle m of a rod's n sits, in rod lengths from its centre."""
+    return -0.5 + (2 * m + 1) / (2.0 * n)
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub):
     """Offsets (ox, oy) from the rod centre and positions (sx, sy) of every
     sub-particle, written into the pair style's buffers (``nsub``: the one
@@ -68,7 +74,7 @@ def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub):
             c = math.cos(btheta[line[i]])
             s = math.sin(btheta[line[i]])
             for m in range(n):
-                delta = -0.5 + (2 * m + 1) / (2.0 * n)
+                delta = sub_offset(m, n)
                 ox[k0 + m] = delta * length * c
                 oy[k0 + m] = delta * length * s
         else:

@@ -23,7 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .line_lj import index_range, place, PRUNE_MIN
+from .line_lj import index_range, place, sub_offset, PRUNE_MIN
 from .neighbor import turn
 
 FASTMATH = {"reassoc", "contract", "nsz"}
@@ -40,7 +40,7 @@ def scaled_offsets(line, blen, nall, dnum, dfirst):
         if line[i] >= 0:
             n = dnum[i]
             for m in range(n):
-                dl[dfirst[i] + m] = (-0.5 + (2 * m + 1) / (2.0 * n)) * blen[line[i]]
+                dl[dfirst[i] + m] = sub_offset(m, n) * blen[line[i]]
     return dl
 
 
