@@ -84,26 +84,27 @@ def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sort_row(a, c, cand, cslot, ctier, count, start, tier_end, partner, kind, nent):
-    """Append row a's ``c`` candidates to one list in tier order (a counting
-    sort of a few terms); return the list's new number of entries (entries
-    past its length are counted, not written)."""
+def _sort_row(a, c, cand, cslot, count, start, tier_end, partner, kind, nent):
+    """Append row a's ``c`` candidates (tier << 32 | partner) to one list in
+    tier order (a counting sort of a few terms); return the list's new
+    number of entries (entries past its length are counted, not written)."""
     start[a] = nent
     for t in range(TIERS):
         count[t] = 0
     for e in range(c):
-        count[ctier[e]] += 1
+        count[cand[e] >> 32] += 1
     for t in range(TIERS):
         nent += count[t]
         tier_end[a, t] = nent
         count[t] = nent - count[t]        # where tier t's entries start
     if nent <= len(partner):
         for e in range(c):
-            k = count[ctier[e]]
-            partner[k] = cand[e]
+            t = cand[e] >> 32
+            k = count[t]
+            partner[k] = cand[e] & 0xFFFFFFFF
             if len(kind) > 1:
                 kind[k] = cslot[e]
-            count[ctier[e]] = k + 1
+            count[t] = k + 1
     return nent
 
 
@@ -140,9 +141,10 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     inner = np.empty(nmax)
     reachsq = np.empty(nmax)
     per_w = TIERS / skin_seg
-    cand = np.empty((2, 0), np.int64)    # one row's candidates per list:
-    cslot = np.empty((2, 0), np.int64)   # partner, slot and tier
-    ctier = np.empty((2, 0), np.int64)
+    typed = len(kind) > 1
+    cap = 0                              # one row's candidates per list (the c
+    cand = np.empty(0, np.int64)         # list's from cap on): tier << 32 |
+    cslot = np.empty(0, np.int64)        # partner, and slot if typed
     count = np.zeros(TIERS, np.int64)
     nc = np.zeros(2, np.int64)
     nent = 0
@@ -167,10 +169,10 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
         ncand = 0
         for q in range(m):
             ncand += dnum[rods[q]]
-        if cand.shape[1] < ncand + 1:
-            cand = np.empty((2, 2 * ncand + 1), np.int64)
-            cslot = np.empty(cand.shape, np.int64)
-            ctier = np.empty(cand.shape, np.int64)
+        if cap < ncand + 1:
+            cap = 2 * ncand + 1
+            cand = np.empty(2 * cap, np.int64)
+            cslot = np.empty(2 * cap if typed else 0, np.int64)
         for a in range(dfirst[i], dfirst[i] + dnum[i]):
             xa = sx[a]
             ya = sy[a]
@@ -193,21 +195,28 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                     blo, bhi = b0 + mlo, b0 + mhi
                 lst = tested[q]
                 c = nc[lst]
+                off = lst * cap
+                rq = reachsq[q]
+                iq = inner[q]
                 for b in range(blo, bhi):
                     dx = xa - sx[b]
                     dy = ya - sy[b]
                     rsq = dx * dx + dy * dy
                     # tier: whole TIERS-ths of the skin beyond the sub-cutoff
-                    t = int((math.sqrt(rsq) - inner[q]) * per_w)
-                    cand[lst, c] = b
-                    cslot[lst, c] = slots[q]
-                    ctier[lst, c] = min(max(t, 0), TIERS - 1)
-                    c += rsq < reachsq[q]
+                    t = int((math.sqrt(rsq) - iq) * per_w)
+                    cand[off + c] = (min(max(t, 0), TIERS - 1) << 32) | b
+                    if typed:
+                        cslot[off + c] = slots[q]
+                    c += rsq < rq
                 nc[lst] = c
-            nent = _sort_row(a, nc[0], cand[0], cslot[0], ctier[0], count, start,
-                             tier_end, partner, kind, nent)
-            ncent = _sort_row(a, nc[1], cand[1], cslot[1], ctier[1], count, cstart,
-                              ctier_end, cpartner, ckind, ncent)
+            nent = _sort_row(a, nc[0], cand, cslot, count, start, tier_end, partner,
+                             kind, nent)
+            if nc[1]:
+                ncent = _sort_row(a, nc[1], cand[cap:], cslot[cap:], count, cstart,
+                                  ctier_end, cpartner, ckind, ncent)
+            else:                 # the common empty row of the c list: no sort
+                cstart[a] = ncent
+                ctier_end[a, :] = ncent
     if nlocal:
         last = dfirst[nlocal - 1] + dnum[nlocal - 1]
         start[last] = nent
