@@ -32,6 +32,7 @@ import numpy as np
 from mpi4py import MPI
 
 from .errors import DemError
+from .jit import register_warmup_call
 from .kernels import comm as kcomm
 
 
@@ -539,3 +540,22 @@ class Comm:
 
     def memory_usage(self):
         return sum(s.sendlist.nbytes for s in self.swaps)
+
+
+def _warm_remote():
+    """Forward and reverse comm's kernels for another rank (a Remote), with
+    the types of its calls: no one-rank warm-up scene reaches them."""
+    x, v, omega, theta = np.zeros((1, 2)), np.zeros((1, 2)), np.zeros(1), np.zeros(1)
+    line = np.zeros(1, np.int32)
+    none, one = np.zeros(0, np.int64), np.zeros(1, np.int64)
+    lx, ly = np.ones(2)
+    for vel in (False, True):
+        buf = np.empty((0, 6 if vel else 3))
+        kcomm.pack_forward(x, v, omega, line, theta, none, one, np.zeros((0, 2)), lx, ly,
+                           0.0, vel, buf)
+        kcomm.unpack_forward(x, v, omega, line, theta, none, one, buf, vel)
+    kcomm.pack_reverse(x, omega, none, one, np.empty((0, 3)))
+    kcomm.unpack_reverse(x, omega, none, one, np.empty((0, 3)))
+
+
+register_warmup_call(_warm_remote)

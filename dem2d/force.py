@@ -130,6 +130,10 @@ class Pair:
         """Before a run: check coefficients, derive what ``compute`` needs."""
         self.check_coeffs()
 
+    def preload(self) -> None:
+        """At the end of run setup: make ready what the steps use and the
+        setup's force compute did not (a list, kernels: jit.preload)."""
+
     def centre_cutoff(self) -> np.ndarray:
         """Per type pair (ntypes+1 square), the largest centre distance that interacts."""
         raise NotImplementedError

@@ -66,6 +66,7 @@ class Verlet:
             sim.force.pair.report_overlaps()
         sim.modify.setup()
         self.check_finite(update.ntimestep)     # after the fixes' post_force
+        self.preload()
         if restart is not None:
             restart.finish()
         mem = (sim.atom.avec.memory_usage() + sim.neighbor.memory_usage()
@@ -81,6 +82,18 @@ class Verlet:
         update._last_cpu = (update.run_start, update.ntimestep)
         self.ndanger0 = sim.neighbor.ndanger
         self.ncalls0 = sim.neighbor.ncalls
+
+    def preload(self):
+        """Load what the steps call first, so that the loop's time is the
+        steps' own: the fixes', the rebuild test's and the pair's kernels,
+        and a forward comm (it rewrites the ghosts with what borders gave
+        them, and loads its kernels)."""
+        sim = self.sim
+        sim.modify.preload()
+        sim.neighbor.preload()
+        sim.comm.forward_comm()
+        if sim.force.pair is not None:
+            sim.force.pair.preload()
 
     def force_compute(self, step, setup=False):
         """force_clear, pair compute, reverse comm (LAMMPS: inside the step)."""

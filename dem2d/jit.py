@@ -17,6 +17,7 @@ import os
 import pkgutil
 import tempfile
 
+from numba import typeof
 from numba.core.registry import CPUDispatcher
 
 from . import kernels
@@ -24,6 +25,7 @@ from . import kernels
 _done = False
 
 WARMUPS = []        # scripts registered by the style modules (register_warmup)
+WARMUP_CALLS = []   # and calls, for kernels no one-rank scene reaches
 
 HEAD = "units lj\ndimension 2\natom_style line\nboundary p p p\nread_data {data}\n"
 PAIRS = {"lj": "pair_style line/lj 2.5\npair_coeff * * 0.5 0.5 1.0 0.5 1.12\n",
@@ -39,6 +41,12 @@ def register_warmup(lines: str = "", pair: str = "gran", script: str | None = No
     the ``pair`` style "lj" or "gran", then two steps; or a whole ``script``
     (``{data}``: that data file, ``{tmp}``: a scratch folder)."""
     WARMUPS.append(script if script is not None else HEAD + PAIRS[pair] + lines + RUN)
+
+
+def register_warmup_call(call) -> None:
+    """A function the warm-up runs after the scenes, for kernels that only
+    runs on several ranks call (the warm-up runs on rank 0 alone)."""
+    WARMUP_CALLS.append(call)
 
 
 # two rod lengths, so that line/lj compiles its general kernel (a scene whose
@@ -114,6 +122,8 @@ def run_warmups():
                 fix.pack_restart()
             inner.force.pair.explain_nonfinite(inner.world)   # the error path
             inner.close()
+    for call in WARMUP_CALLS:
+        call()
 
 
 def compile_first(sim, kernel, call):
@@ -128,3 +138,11 @@ def compile_first(sim, kernel, call):
     sim.world.Barrier()
     if sim.me != 0:
         call()
+
+
+def preload(kernel, args):
+    """Load ``kernel`` from the cache for the types of ``args`` without
+    running it, so that a kernel a run's steps call first (not its setup)
+    is loaded before the loop's clock starts, as LAMMPS has everything
+    ready by then (a few ms each)."""
+    kernel.compile(tuple(typeof(a) for a in args))

@@ -49,6 +49,9 @@ class Fix:
     def setup(self) -> None:
         """Called at the end of run setup (forces known), e.g. enforce2d."""
 
+    def preload(self) -> None:
+        """Load the kernels the step hooks call and setup did not (jit.preload)."""
+
     def release(self) -> None:
         """Undo what the fix set outside itself; Modify calls it on unfix or replacement."""
 
@@ -230,6 +233,10 @@ class Modify:
     def setup(self) -> None:
         for fix in self.fixes.values():
             fix.setup()
+
+    def preload(self) -> None:
+        for fix in self.fixes.values():
+            fix.preload()
 
     def call(self, hook: str) -> None:
         for fix in self.lists[hook]:

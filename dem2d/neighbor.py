@@ -15,6 +15,7 @@ import numpy as np
 
 from .args import integer, number
 from .errors import DemError
+from .jit import preload
 from .kernels import neighbor as kn
 from .kernels.geometry import rod_ends
 
@@ -202,11 +203,18 @@ class Neighbor:
         return (not self.force_next and self.dist_check and not self.once
                 and ago >= self.delay and ago % self.every == 0)
 
-    def check_distance(self):
+    def preload(self):
+        """Load the rebuild test's kernel before the loop (jit.preload)."""
+        if self.dist_check:
+            preload(kn.max_displacements, self._displacement_args())
+
+    def _displacement_args(self):
         atom = self.sim.atom
-        n = atom.nlocal
-        dcen, dend = kn.max_displacements(atom.x, self.xhold, atom.line, atom.avec.theta,
-                                          self.thetahold, atom.radius, n, self.rotation)
+        return (atom.x, self.xhold, atom.line, atom.avec.theta, self.thetahold,
+                atom.radius, atom.nlocal, self.rotation)
+
+    def check_distance(self):
+        dcen, dend = kn.max_displacements(*self._displacement_args())
         skin, skin_seg = self.skin, self.skin_seg
         dbox = self._box_motion()
         if dbox > 0.0:

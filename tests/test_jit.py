@@ -34,14 +34,18 @@ def test_cold_cache_is_filled_once_for_all_kernels(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
     os.environ["NUMBA_CACHE_DIR"] = str(cache)
     try:
-        first = run_dem2d(SCRIPT, str(tmp_path), nprocs=2, timeout=900)
+        # one rank first: its warm-up must also compile the kernels only
+        # several ranks call (else every later run would compile again until
+        # a run on several ranks, whose ranks would all compile them at once)
+        first = run_dem2d(SCRIPT, str(tmp_path), timeout=900)
+        missing = _kernels_where("not os.path.exists(d._cache._cache_file._index_path)",
+                                 env)
         second = run_dem2d(SCRIPT, str(tmp_path), nprocs=2)
     finally:
         del os.environ["NUMBA_CACHE_DIR"]
     assert first.stdout.count("Compiling Numba kernels") == 1, first.stdout
-    assert "Compiling Numba kernels" not in second.stdout
-    missing = _kernels_where("not os.path.exists(d._cache._cache_file._index_path)", env)
     assert missing == "[]", "kernels not compiled by the warm-up: " + missing
+    assert "Compiling Numba kernels" not in second.stdout
     # and every kernel the warm-up reaches loads from that cache in a new
     # process (a kernel whose cache entry never matches, e.g. a closure over
     # another dispatcher, would be compiled again inside every run's first step)
@@ -102,3 +106,40 @@ def test_editing_an_inlined_helper_recompiles_its_callers(tmp_path):
     assert run(1) == ["1", "0"]      # compiled, then cached
     assert run(1) == ["1", "1"]      # loaded from the cache
     assert run(2) == ["2", "0"]      # only the helper edited: recompiled
+
+
+LOOP_LOADS = """import os
+from mpi4py import MPI
+from dem2d import jit, styles
+from dem2d.integrate import Verlet
+from dem2d.simulation import Simulation
+loaded = []
+run = Verlet.run
+def counted(self, nsteps):
+    if self.sim is not sim:          # a warm-up scene's run (a cold cache)
+        return run(self, nsteps)
+    before = {{d: len(d.overloads) for d in jit.dispatchers()}}
+    run(self, nsteps)
+    loaded.extend(d.py_func.__module__ + '.' + d.__qualname__ for d, k in before.items()
+                  if len(d.overloads) > k)
+Verlet.run = counted
+sim = Simulation(world=MPI.COMM_SELF, screen=None, logname=None)
+os.chdir({folder!r})
+sim.input.file("in.dem2d")
+print(loaded)
+"""
+
+
+def test_a_run_loads_no_kernel_inside_its_loop(tmp_path):
+    """Run setup loads every kernel the steps call (Verlet.preload): the
+    fixes' integrators, the rebuild test, forward comm and line/lj's
+    sub-particle pair list, which the steps use and the setup's energy
+    tally does not.  A kernel first loaded inside the loop (a few ms each)
+    would be charged to the loop time and the steps/s of a short run."""
+    write_scene(str(tmp_path / "data.rods"), jittered_rods(4, 6, 5.0, 0.4, seed=1),
+                temperature=1.0, seed=2)
+    (tmp_path / "in.dem2d").write_text(SCRIPT.replace("run 5", "thermo 50\nrun 30"))
+    code = LOOP_LOADS.format(folder=str(tmp_path))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         env=dict(os.environ, PYTHONPATH=ROOT), check=True).stdout
+    assert out.strip().splitlines()[-1] == "[]"

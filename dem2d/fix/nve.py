@@ -6,7 +6,7 @@ scripts use it for their point particles, and nve/line for the rods).
 """
 
 from ..errors import DemError
-from ..jit import register_warmup
+from ..jit import preload, register_warmup
 from ..kernels import integrate
 from ..modify import Fix
 from ..registry import register
@@ -29,14 +29,24 @@ class FixNVE(Fix):
         self.dtf = 0.5 * sim.update.dt * sim.ftm2v
 
     def initial_integrate(self):
-        atom = self.sim.atom
-        integrate.nve_initial(atom.x, atom.v, atom.f, atom.rmass, atom.mask,
-                              self.groupbit, atom.nlocal, self.dtv, self.dtf)
+        integrate.nve_initial(*self._initial_args())
 
     def final_integrate(self):
+        integrate.nve_final(*self._final_args())
+
+    def preload(self):
+        preload(integrate.nve_initial, self._initial_args())
+        preload(integrate.nve_final, self._final_args())
+
+    def _initial_args(self):
         atom = self.sim.atom
-        integrate.nve_final(atom.v, atom.f, atom.rmass, atom.mask, self.groupbit,
-                            atom.nlocal, self.dtf)
+        return (atom.x, atom.v, atom.f, atom.rmass, atom.mask, self.groupbit, atom.nlocal,
+                self.dtv, self.dtf)
+
+    def _final_args(self):
+        atom = self.sim.atom
+        return (atom.v, atom.f, atom.rmass, atom.mask, self.groupbit, atom.nlocal,
+                self.dtf)
 
 
 register_warmup("fix 2 all nve\n", pair="lj")

@@ -1,6 +1,7 @@
 """``fix ID group nve/line`` — velocity-Verlet for rods (LAMMPS semantics)."""
 
 from ..errors import DemError
+from ..jit import preload
 from ..kernels import integrate
 from ..modify import Fix
 from ..registry import register
@@ -30,16 +31,23 @@ class FixNVELine(Fix):
         self.dtf = 0.5 * sim.update.dt * sim.ftm2v
 
     def initial_integrate(self):
-        atom = self.sim.atom
-        avec = atom.avec
-        integrate.nve_line_initial(atom.x, atom.v, atom.omega, atom.f, atom.torque,
-                                   atom.rmass, atom.line, avec.length, avec.theta,
-                                   atom.mask, self.groupbit, atom.nlocal,
-                                   self.dtv, self.dtf)
+        integrate.nve_line_initial(*self._initial_args())
 
     def final_integrate(self):
+        integrate.nve_line_final(*self._final_args())
+
+    def preload(self):
+        preload(integrate.nve_line_initial, self._initial_args())
+        preload(integrate.nve_line_final, self._final_args())
+
+    def _initial_args(self):
         atom = self.sim.atom
         avec = atom.avec
-        integrate.nve_line_final(atom.v, atom.omega, atom.f, atom.torque,
-                                 atom.rmass, atom.line, avec.length, atom.mask,
-                                 self.groupbit, atom.nlocal, self.dtf)
+        return (atom.x, atom.v, atom.omega, atom.f, atom.torque, atom.rmass, atom.line,
+                avec.length, avec.theta, atom.mask, self.groupbit, atom.nlocal,
+                self.dtv, self.dtf)
+
+    def _final_args(self):
+        atom = self.sim.atom
+        return (atom.v, atom.omega, atom.f, atom.torque, atom.rmass, atom.line,
+                atom.avec.length, atom.mask, self.groupbit, atom.nlocal, self.dtf)

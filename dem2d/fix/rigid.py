@@ -28,7 +28,7 @@ from mpi4py import MPI
 from ..args import Args
 from ..errors import DemError
 from ..files import read_text_shared
-from ..jit import HEAD, PAIRS, RUN, register_warmup
+from ..jit import HEAD, PAIRS, RUN, preload, register_warmup
 from ..kernels import rigid as kr
 from ..modify import Fix
 from ..registry import register
@@ -381,10 +381,24 @@ class FixRigid(Fix):
                   self.omega, self.quat, len(self.body), h0, h1, hxy, positions)
 
     def initial_integrate(self):
-        kr.initial_integrate(self.masstotal, self.xcm, self.vcm, self.fcm, self.angmom,
-                             self.torque, self.omega, self.izz, self.quat, self.fflag,
-                             self.tflag, self.dtf, self.dtv, self.dtq)
+        kr.initial_integrate(*self._initial_args())
         self.set_xv(positions=True)
+
+    def preload(self):
+        preload(kr.initial_integrate, self._initial_args())
+        preload(kr.final_integrate, self._final_args())
+        if self.langevin:
+            preload(kr.uniforms, (self.langevin[3], self.sim.update.ntimestep,
+                                  self.random))
+
+    def _initial_args(self):
+        return (self.masstotal, self.xcm, self.vcm, self.fcm, self.angmom, self.torque,
+                self.omega, self.izz, self.quat, self.fflag, self.tflag, self.dtf,
+                self.dtv, self.dtq)
+
+    def _final_args(self):
+        return (self.masstotal, self.vcm, self.fcm, self.angmom, self.torque, self.omega,
+                self.izz, self.quat, self.fflag, self.tflag, self.dtf)
 
     def post_force(self):
         """LAMMPS's rigid-body Langevin thermostat on the 3 in-plane dof: drag
@@ -411,9 +425,7 @@ class FixRigid(Fix):
 
     def final_integrate(self):
         self.compute_forces_and_torques()
-        kr.final_integrate(self.masstotal, self.vcm, self.fcm, self.angmom, self.torque,
-                           self.omega, self.izz, self.quat, self.fflag, self.tflag,
-                           self.dtf)
+        kr.final_integrate(*self._final_args())
         self.set_xv(positions=False)
 
     # ---- restart ------------------------------------------------------------------

@@ -21,7 +21,7 @@ from ..fix.contact_history import FixContactHistory
 from ..fix.predicted_velocity import FixPredictedVelocity
 from ..force import Pair
 from ..granular import GranModel, report_contact_time
-from ..jit import register_warmup
+from ..jit import preload, register_warmup
 from ..kernels import contact_local as contact_kernel
 from ..kernels import line_gran as kernel
 from ..kernels.geometry import rod_ends
@@ -227,6 +227,18 @@ class PairLineGran(Pair):
         if eflag:
             self.eng_vdwl = self.out[0]
             self.virial[:] = self.out[1:4]
+
+    def preload(self):
+        """The swept test's kernels, which the setup's compute skips."""
+        sim = self.sim
+        atom = sim.atom
+        avec = atom.avec
+        ends = rod_ends(atom.x, atom.line, avec.length, avec.theta, atom.nall)
+        dt = float(sim.update.dt)
+        preload(fast_rods, (atom.v, atom.omega, ends, atom.nall, dt, 0.5 * self.rmin))
+        preload(sweep_fast, (atom.x, atom.v, atom.omega, ends, atom.type, self.rad,
+                             atom.tag, atom.nlocal, atom.nall, np.zeros(0, np.int64), dt,
+                             self.flags))
 
 
 @register("pair", "line/gran/hooke")

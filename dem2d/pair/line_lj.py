@@ -130,6 +130,10 @@ class PairLineLJ(Pair):
             self.eng_vdwl = self.out[0]
             self.virial[:] = self.out[1:4]
 
+    def preload(self):
+        if self.sim.neighbor.track_segments and not self.vatom.shape[0]:
+            self.sublist.preload(self)
+
     def _subparticles(self, nall):
         """Counts and buffers of the sub-particles, made anew only after a
         neighbor build (the only time rods or ghosts can change), so a step

@@ -4,6 +4,7 @@ per neighbor build, and the step that evaluates them
 
 import numpy as np
 
+from ..jit import preload
 from ..kernels import line_lj_sublist as kernel
 
 
@@ -48,6 +49,16 @@ class SubPairList:
     def compute(self, pair):
         """Add the forces and torques of this step's terms (each rod's rows
         to the tier its and the others' drift since the build needs)."""
+        fn, args = self._call(pair)
+        fn(*args)
+
+    def preload(self, pair):
+        """Build the list for the setup's neighbor list and load the step's
+        kernel, before the loop (jit.preload)."""
+        preload(*self._call(pair))
+
+    def _call(self, pair):
+        """The step's kernel and its arguments (the list built if stale)."""
         sim = pair.sim
         atom, nb = sim.atom, sim.neighbor
         nall = atom.nall
@@ -55,10 +66,11 @@ class SubPairList:
             self.build(pair, nall)
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
-        fn(atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall, nrod,
-           *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold, nb.thetahold,
-           atom.radius, atom.nlocal, nb.drift_one, nb.skin_seg / kernel.TIERS, self.tier,
-           *self.plain.arrays(), *self.tested.arrays(), self.rod, *self.coeffs)
+        return fn, (atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall,
+                    nrod, *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold,
+                    nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
+                    nb.skin_seg / kernel.TIERS, self.tier, *self.plain.arrays(),
+                    *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
         atom, nb = pair.sim.atom, pair.sim.neighbor
