@@ -142,6 +142,35 @@ def test_without_a_distance_check_all_tiers_are_read(work):
     sim.close()
 
 
+def test_the_list_is_the_one_of_the_neighbor_build_whenever_it_is_built(work):
+    """Built on a later step than the neighbor build (a thermo step there
+    takes the rod-pair kernel; a restart's first run builds it at its
+    setup), the list still holds the entries, in the order, that the rods'
+    positions at the build give: a restarted run then sums in the order of
+    the run it continues.  From the rods' positions on the later step
+    instead, some entries would change tier, and so place, in their row."""
+    sim = _sim(work, 20.0, 0)
+    pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
+    lst = pair.sublist
+    built = []
+    build = lst.build
+
+    def recorded(*args):
+        build(*args)
+        built.append((nb.ncalls, [a.copy() for a in lst.plain.arrays()]))
+    lst.build = recorded
+    sim.input.one("neighbor 1.5 bin")
+    sim.input.one("run 60")
+    calls, lists = built[-1]
+    assert nb.ncalls == calls and nb.drift > 0.05 * nb.skin_seg   # drifted, no build
+    build(pair, atom.nall)
+    for a, b in zip(lists, lst.plain.arrays()):
+        np.testing.assert_array_equal(a, b)
+    lst._build(pair, atom.nall)                # from the positions of now
+    assert any(not np.array_equal(a, b) for a, b in zip(lists, lst.plain.arrays()))
+    sim.close()
+
+
 @pytest.mark.skipif(not have_lmp(), reason="LAMMPS lmp not installed")
 @pytest.mark.parametrize("cut", [20.0, 8.0])
 def test_mixed_scene_matches_lammps(work, cut):

@@ -36,6 +36,23 @@ def sincos(t):
 
 
 @njit(cache=True, error_model="numpy")
+def axes(line, btheta, nall):
+    """(cos theta, sin theta) of every atom's axis, (1, 0) for a point, in a
+    loop the compiler vectorises.  Its own kernel, without fast-math
+    contraction, so that every caller gets the same bits whether the loop
+    runs vectorised or not (line/lj's two paths place alike)."""
+    th = np.zeros(nall)
+    for i in range(nall):
+        if line[i] >= 0:
+            th[i] = btheta[line[i]]
+    c = np.empty(nall)
+    s = np.empty(nall)
+    for i in range(nall):
+        s[i], c[i] = sincos(th[i])
+    return c, s
+
+
+@njit(cache=True, error_model="numpy")
 def rod_ends(x, line, blen, btheta, nall):
     """(end1x, end1y, end2x, end2y, half length) of every atom, owned and
     ghost; a point particle (line < 0) has both ends at its centre.

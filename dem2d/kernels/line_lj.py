@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .geometry import axes
 from .tally import tally_energy_virial, tally_vatom
 
 PRUNE_MIN = 12   # sub-particles on rod j before the index-range search pays off
@@ -65,14 +66,16 @@ def sub_offset(m, n):
 def place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, nsub):
     """Offsets (ox, oy) from the rod centre and positions (sx, sy) of every
     sub-particle, written into the pair style's buffers (``nsub``: the one
-    count of every rod, a compile-time constant, or 0)."""
+    count of every rod, a compile-time constant, or 0); the axes from
+    geometry.axes, as the list path's place_scaled()."""
+    ca, sa = axes(line, btheta, nall)
     for i in range(nall):
         k0 = dfirst[i]
         n = nsub if nsub else dnum[i]
         if line[i] >= 0:
             length = blen[line[i]]
-            c = math.cos(btheta[line[i]])
-            s = math.sin(btheta[line[i]])
+            c = ca[i]
+            s = sa[i]
             for m in range(n):
                 delta = sub_offset(m, n)
                 ox[k0 + m] = delta * length * c

@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .geometry import axes
 from .line_lj import index_range, place, sub_offset, PRUNE_MIN
 from .neighbor import turn
 
@@ -46,17 +47,15 @@ def scaled_offsets(line, blen, nall, dnum, dfirst):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy):
-    """place() from scaled_offsets(): bit for bit the same positions.  The
-    cosines and sines stay libm's (opaque calls, the same bits wherever they
-    are compiled): a branch-free polynomial, vectorised here, differed from
-    the rod-pair kernel's placing by an ulp, so a restart (whose first step
-    tallies energy with that kernel) no longer continued a run exactly."""
+    """place() from scaled_offsets(): bit for bit the same positions, as
+    both take the axes from one kernel (geometry.axes: inlined here, its
+    polynomial under this kernel's fast-math contraction differed from
+    place()'s by an ulp, and a restart, whose first step tallies energy
+    with the rod-pair kernel, no longer continued a run exactly)."""
+    ca, sa = axes(line, btheta, nall)
     for i in range(nall):
-        c = 1.0
-        s = 0.0
-        if line[i] >= 0:
-            c = math.cos(btheta[line[i]])
-            s = math.sin(btheta[line[i]])
+        c = ca[i]
+        s = sa[i]
         xi = x[i, 0]
         yi = x[i, 1]
         for m in range(dfirst[i], dfirst[i] + dnum[i]):
@@ -73,13 +72,10 @@ def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
     point): what both lists' builds read."""
     place(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy, 0)
     sp = np.zeros(nall)
-    ux = np.ones(nall)
-    uy = np.zeros(nall)
     for i in range(nall):
         if line[i] >= 0:
             sp[i] = 0.5 * blen[line[i]] * (1.0 - 1.0 / dnum[i])
-            ux[i] = math.cos(btheta[line[i]])
-            uy[i] = math.sin(btheta[line[i]])
+    ux, uy = axes(line, btheta, nall)
     return sp, ux, uy
 
 

@@ -2,10 +2,32 @@
 per neighbor build, and the step that evaluates them
 (kernels/line_lj_sublist.py)."""
 
+from contextlib import contextmanager
+
 import numpy as np
 
 from ..jit import preload
 from ..kernels import line_lj_sublist as kernel
+
+
+@contextmanager
+def at_neighbor_build(sim):
+    """The owned rods put back where they were at the last neighbor build
+    (its xhold, thetahold) and the ghosts onto their images (a forward
+    comm; the build step itself has them there already), then restored."""
+    atom, nb = sim.atom, sim.neighbor
+    n, nall = atom.nlocal, atom.nall
+    theta = atom.avec.theta
+    x_now, theta_now = atom.x[:nall].copy(), theta.copy()
+    rods = atom.line[:n] >= 0
+    atom.x[:n] = nb.xhold
+    theta[atom.line[:n][rods]] = nb.thetahold[rods]
+    sim.comm.forward_comm()
+    try:
+        yield
+    finally:
+        atom.x[:nall] = x_now
+        theta[:] = theta_now
 
 
 class TermList:
@@ -73,6 +95,15 @@ class SubPairList:
                     *self.tested.arrays(), self.rod, *self.coeffs)
 
     def build(self, pair, nall):
+        """Both lists, from the rods where they were at the neighbor build
+        (at_neighbor_build): the tiers count each rod's drift from there
+        (rod_tiers), and a run read from a restart builds the list its
+        writer had (the entries' order, and so the sums, follow from the
+        positions it is built from), wherever the build falls."""
+        with at_neighbor_build(pair.sim):
+            self._build(pair, nall)
+
+    def _build(self, pair, nall):
         atom, nb = pair.sim.atom, pair.sim.neighbor
         n = atom.nlocal
         sub = pair._subparticles(nall)
