@@ -14,8 +14,12 @@ from ..kernels import line_lj_sublist as kernel
 def at_neighbor_build(sim):
     """The owned rods put back where they were at the last neighbor build
     (its xhold, thetahold) and the ghosts onto their images (a forward
-    comm; the build step itself has them there already), then restored."""
+    comm), then restored; nothing to do on the build's own step (the same
+    on every rank), where they are there."""
     atom, nb = sim.atom, sim.neighbor
+    if sim.update.ntimestep == nb.lastcall:
+        yield
+        return
     n, nall = atom.nlocal, atom.nall
     theta = atom.avec.theta
     x_now, theta_now = atom.x[:nall].copy(), theta.copy()
