@@ -12,7 +12,7 @@ import sys
 import pytest
 
 from lammps_ref import mpirun_path
-from scenes import ROOT, jittered_rods, run_dem2d, write_scene
+from scenes import ROOT, dem2d_cmd, jittered_rods, run_dem2d, write_scene
 
 SCRIPT = """units lj
 dimension 2
@@ -34,10 +34,14 @@ def test_cold_cache_is_filled_once_for_all_kernels(tmp_path):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
     os.environ["NUMBA_CACHE_DIR"] = str(cache)
     try:
-        # one rank first: its warm-up must also compile the kernels only
-        # several ranks call (else every later run would compile again until
-        # a run on several ranks, whose ranks would all compile them at once)
-        first = run_dem2d(SCRIPT, str(tmp_path), timeout=900)
+        # one rank first (a process of its own, with the empty cache): its
+        # warm-up must also compile the kernels only several ranks call (else
+        # every later run would compile again until a run on several ranks,
+        # whose ranks would all compile them at once)
+        (tmp_path / "in.dem2d").write_text(SCRIPT)
+        first = subprocess.run(dem2d_cmd(1) + ["in.dem2d", "-log", "none"], cwd=tmp_path,
+                               capture_output=True, text=True, timeout=900, check=True,
+                               env=dict(env, PYTHONPATH=ROOT))
         missing = _kernels_where("not os.path.exists(d._cache._cache_file._index_path)",
                                  env)
         second = run_dem2d(SCRIPT, str(tmp_path), nprocs=2)
