@@ -49,7 +49,20 @@ class Swap:
         self.hop = hop          # (dimension, hop): the two swaps of a hop share it
 
 
-class Remote:
+class SwapRun:
+    """Consecutive swaps as flat arrays: their send lists one after another
+    (``start``: where each swap's begins), first ghost and image of each."""
+    __slots__ = ("swaps", "sendlist", "start", "first", "pbc")
+
+    def __init__(self, swaps):
+        self.swaps = swaps
+        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
+        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
+        self.first = np.array([s.first for s in swaps], np.int64)
+        self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
+
+
+class Remote(SwapRun):
     """A run of swaps exchanged with one other rank as one message each way:
     one swap, or the two swaps of a hop when both go to and come from the
     same rank (a periodic dimension cut in two; the second swap's atoms were
@@ -57,17 +70,13 @@ class Remote:
     the same order).  Flat send lists and buffers kept from borders to the
     next borders, so forward and reverse comm are one pack kernel, one
     Sendrecv and one unpack kernel each, with nothing allocated per step."""
-    __slots__ = ("swaps", "dest", "src", "sendlist", "start", "rstart", "first",
-                 "pbc", "nsend", "nrecv", "fsend", "frecv", "rsend", "rrecv")
+    __slots__ = ("dest", "src", "rstart", "nsend", "nrecv", "fsend", "frecv", "rsend",
+                 "rrecv")
 
     def __init__(self, swaps):
-        self.swaps = swaps
+        super().__init__(swaps)
         self.dest, self.src = swaps[0].sendproc, swaps[0].recvproc
-        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
-        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
         self.rstart = np.cumsum([0] + [s.nrecv for s in swaps]).astype(np.int64)
-        self.first = np.array([s.first for s in swaps], np.int64)
-        self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
         self.nsend, self.nrecv = int(self.start[-1]), int(self.rstart[-1])
         self.fsend, self.frecv = None, None
         self.rsend, self.rrecv = np.empty((self.nrecv, 3)), np.empty((self.nsend, 3))
@@ -80,20 +89,16 @@ class Remote:
         return self.fsend, self.frecv
 
 
-class SelfRun:
-    """Consecutive swaps a rank sends to itself, as flat arrays, so that
-    forward and reverse comm replay them in one kernel call each (and each
-    swap as a Remote to itself, for the velocity shifts of ``fix deform
-    remap v``, which go through a buffer)."""
-    __slots__ = ("swaps", "sendlist", "start", "first", "pbc", "_singles")
+class SelfRun(SwapRun):
+    """Consecutive swaps a rank sends to itself, so that forward and reverse
+    comm replay them in one kernel call each (and each swap as a Remote to
+    itself, for the velocity shifts of ``fix deform remap v``, which go
+    through a buffer)."""
+    __slots__ = ("_singles",)
 
     def __init__(self, swaps):
-        self.swaps = swaps
+        super().__init__(swaps)
         self._singles = None
-        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
-        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
-        self.first = np.array([s.first for s in swaps], np.int64)
-        self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
 
     @property
     def singles(self):

@@ -57,25 +57,19 @@ def rod_ends(x, line, blen, btheta, nall):
     """(end1x, end1y, end2x, end2y, half length) of every atom, owned and
     ghost; a point particle (line < 0) has both ends at its centre.
 
-    Three loops: the bonus gather, the half axes (vectorised), the ends."""
+    The half lengths gathered, the axes from axes() (vectorised), the ends."""
     h = np.empty(nall)
-    th = np.empty(nall)
     for i in range(nall):
-        b = line[i]
-        h[i] = 0.5 * blen[b] if b >= 0 else 0.0
-        th[i] = btheta[b] if b >= 0 else 0.0
-    hc = np.empty(nall)
-    hs = np.empty(nall)
-    for i in range(nall):
-        s, c = sincos(th[i])
-        hc[i] = c * h[i]
-        hs[i] = s * h[i]
+        h[i] = 0.5 * blen[line[i]] if line[i] >= 0 else 0.0
+    c, s = axes(line, btheta, nall)
     ends = np.empty((nall, 5))
     for i in range(nall):
-        ends[i, 0] = x[i, 0] - hc[i]
-        ends[i, 1] = x[i, 1] - hs[i]
-        ends[i, 2] = x[i, 0] + hc[i]
-        ends[i, 3] = x[i, 1] + hs[i]
+        hc = c[i] * h[i]
+        hs = s[i] * h[i]
+        ends[i, 0] = x[i, 0] - hc
+        ends[i, 1] = x[i, 1] - hs
+        ends[i, 2] = x[i, 0] + hc
+        ends[i, 3] = x[i, 1] + hs
         ends[i, 4] = h[i]
     return ends
 
