@@ -80,23 +80,25 @@ def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sort_row(a, c, cand, cslot, count, start, tier_end, partner, kind, nent):
-    """Append row a's ``c`` candidates (tier << 32 | partner) to one list in
-    tier order (a counting sort of a few terms); return the list's new
-    number of entries (entries past its length are counted, not written)."""
-    start[a] = nent
+def _sort_rod(i, c, cand, crow, cslot, count, start, tier_end, row, partner, kind, nent):
+    """Append rod i's ``c`` candidates (tier << 32 | partner, and their own
+    sub-particles ``crow``) to one list in tier order (a stable counting
+    sort: within a tier, in the order found); return the list's new number
+    of entries (entries past its length are counted, not written)."""
+    start[i] = nent
     for t in range(TIERS):
         count[t] = 0
     for e in range(c):
         count[cand[e] >> 32] += 1
     for t in range(TIERS):
         nent += count[t]
-        tier_end[a, t] = nent
+        tier_end[i, t] = nent
         count[t] = nent - count[t]        # where tier t's entries start
     if nent <= len(partner):
         for e in range(c):
             t = cand[e] >> 32
             k = count[t]
+            row[k] = crow[e]
             partner[k] = cand[e] & 0xFFFFFFFF
             if len(kind) > 1:
                 kind[k] = cslot[e]
@@ -104,10 +106,19 @@ def _sort_row(a, c, cand, cslot, count, start, tier_end, partner, kind, nent):
     return nent
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _grown(a, cap):
+    """``a`` (rows of candidates) with room for ``cap`` per row, its
+    contents kept."""
+    b = np.empty((a.shape[0], cap), a.dtype)
+    b[:, :a.shape[1]] = a
+    return b
+
+
 @njit(cache=True, error_model="numpy")
 def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub,
-          skin_seg, dnum, dfirst, sx, sy, sp, ux, uy, start, tier_end, partner, kind,
-          cstart, ctier_end, cpartner, ckind):
+          skin_seg, dnum, dfirst, sx, sy, sp, ux, uy, start, tier_end, row, partner, kind,
+          cstart, ctier_end, crow_, cpartner, ckind):
     """Fill both sub-particle pair lists in one pass over the listed rod
     pairs; return their numbers of entries.
 
@@ -115,17 +126,18 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     sub-cutoff while their centres are beyond the pair cutoff (span_i +
     span_j + cutsub >= cut; two points never: their one term is the centre
     distance), whose terms compute() must test; the other list all the
-    others.  ``start[a]:start[a+1]`` are the entries of owned sub-particle a,
-    in TIERS tiers by their distance at the build: entries closer than the
-    sub-cutoff plus t + 1 TIERS-th of the segment skin end at
-    ``tier_end[a, t]`` (a step on which a's rod and any other came at most
-    that much closer to each other needs no more: rod_tiers()).
-    ``partner`` is the other sub-particle of each entry, ``kind`` (unless it
-    has length 1: one coefficient set) its coefficient slot (type pair;
-    point-point pairs, which interact within the pair cutoff, in the second
-    half of the slots).  A list that does not fit is counted, not written:
-    the caller grows it and builds again.  Positions, spans and axes: from
-    geometry().
+    others.  ``start[i]:start[i+1]`` are the entries of owned rod i (one
+    row per rod: a row per sub-particle, a few terms long, cost a
+    mispredicted loop end each), in TIERS tiers by their distance at the
+    build: entries closer than the sub-cutoff plus t + 1 TIERS-th of the
+    segment skin end at ``tier_end[i, t]`` (a step on which rod i and any
+    other came at most that much closer to each other needs no more:
+    rod_tiers()).  ``row`` is the owned sub-particle of each entry,
+    ``partner`` the other one, ``kind`` (unless it has length 1: one
+    coefficient set) its coefficient slot (type pair; point-point pairs,
+    which interact within the pair cutoff, in the second half of the
+    slots).  A list that does not fit is counted, not written: the caller
+    grows it and builds again.  Positions, spans and axes: from geometry().
     """
     nt1 = cut.shape[0]
     nmax = 0
@@ -138,9 +150,10 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     reachsq = np.empty(nmax)
     per_w = TIERS / skin_seg
     typed = len(kind) > 1
-    cap = 0                              # one row's candidates per list (the c
-    cand = np.empty(0, np.int64)         # list's from cap on): tier << 32 |
-    cslot = np.empty(0, np.int64)        # partner, and slot if typed
+    cap = 16                             # one rod's candidates per list: tier <<
+    cand = np.empty((2, cap), np.int64)  # 32 | partner, own sub-particle, slot
+    crow = np.empty((2, cap), np.int64)
+    cslot = np.empty((2, cap if typed else 0), np.int64)
     count = np.zeros(TIERS, np.int64)
     nc = np.zeros(2, np.int64)
     nent = 0
@@ -162,17 +175,19 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
             rods[m] = j
             reachsq[m] = (inner[m] + skin_seg) ** 2
             m += 1
-        ncand = 0
+        ncand = 0                        # the most one sub-particle can add
         for q in range(m):
             ncand += dnum[rods[q]]
-        if cap < ncand + 1:
-            cap = 2 * ncand + 1
-            cand = np.empty(2 * cap, np.int64)
-            cslot = np.empty(2 * cap if typed else 0, np.int64)
+        nc[:] = 0
         for a in range(dfirst[i], dfirst[i] + dnum[i]):
+            if cap < max(nc[0], nc[1]) + ncand + 1:
+                cap = 2 * (max(nc[0], nc[1]) + ncand + 1)
+                cand = _grown(cand, cap)
+                crow = _grown(crow, cap)
+                if typed:
+                    cslot = _grown(cslot, cap)
             xa = sx[a]
             ya = sy[a]
-            nc[:] = 0
             for q in range(m):
                 j = rods[q]
                 # sub-particle a must come within the reach of rod j's span
@@ -191,7 +206,6 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                     blo, bhi = b0 + mlo, b0 + mhi
                 lst = tested[q]
                 c = nc[lst]
-                off = lst * cap
                 rq = reachsq[q]
                 iq = inner[q]
                 for b in range(blo, bhi):
@@ -200,23 +214,22 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                     rsq = dx * dx + dy * dy
                     # tier: whole TIERS-ths of the skin beyond the sub-cutoff
                     t = int((math.sqrt(rsq) - iq) * per_w)
-                    cand[off + c] = (min(max(t, 0), TIERS - 1) << 32) | b
+                    cand[lst, c] = (min(max(t, 0), TIERS - 1) << 32) | b
+                    crow[lst, c] = a
                     if typed:
-                        cslot[off + c] = slots[q]
+                        cslot[lst, c] = slots[q]
                     c += rsq < rq
                 nc[lst] = c
-            nent = _sort_row(a, nc[0], cand, cslot, count, start, tier_end, partner,
-                             kind, nent)
-            if nc[1]:
-                ncent = _sort_row(a, nc[1], cand[cap:], cslot[cap:], count, cstart,
-                                  ctier_end, cpartner, ckind, ncent)
-            else:                 # the common empty row of the c list: no sort
-                cstart[a] = ncent
-                ctier_end[a, :] = ncent
-    if nlocal:
-        last = dfirst[nlocal - 1] + dnum[nlocal - 1]
-        start[last] = nent
-        cstart[last] = ncent
+        nent = _sort_rod(i, nc[0], cand[0], crow[0], cslot[0],
+                         count, start, tier_end, row, partner, kind, nent)
+        if nc[1]:
+            ncent = _sort_rod(i, nc[1], cand[1], crow[1], cslot[1],
+                              count, cstart, ctier_end, crow_, cpartner, ckind, ncent)
+        else:                     # the common empty row of the c list: no sort
+            cstart[i] = ncent
+            ctier_end[i, :] = ncent
+    start[nlocal] = nent
+    cstart[nlocal] = ncent
     return nent, ncent
 
 
@@ -241,10 +254,10 @@ def rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, ti
 
 
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
-def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, term1,
+def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod, csq, term1,
           term2, centsq, uniform, centre):
-    """The loop over one list's entries (each row's tiers 0..``tier`` of its
-    rod): one coefficient set (``uniform``: slot 0's) or the entry's own
+    """The loop over one list's entries (each rod's tiers 0..``tier`` of
+    it): one coefficient set (``uniform``: slot 0's) or the entry's own
     slot; with ``centre`` a term counts only while its rods' centres are
     within the pair cutoff.  Both flags are constants where compute()
     inlines it."""
@@ -252,21 +265,17 @@ def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, t
     t10 = term1[0]
     t20 = term2[0]
     cc0 = centsq[0]
-    for a in range(len(start) - 1):
-        xa = sx[a]
-        ya = sy[a]
-        i = rod[a]
-        fxa = 0.0
-        fya = 0.0
-        for k in range(start[a], tier_end[a, tier[i]]):
+    for i in range(len(start) - 1):
+        for k in range(start[i], tier_end[i, tier[i]]):
+            a = row[k]
             b = partner[k]
             if uniform:
                 cs, t1, t2, cc = c0, t10, t20, cc0
             else:
                 s = kind[k]
                 cs, t1, t2, cc = csq[s], term1[s], term2[s], centsq[s]
-            dx = xa - sx[b]
-            dy = ya - sy[b]
+            dx = sx[a] - sx[b]
+            dy = sy[a] - sy[b]
             rsq = dx * dx + dy * dy
             r2inv = 1.0 / rsq
             r6inv = r2inv * r2inv * r2inv
@@ -280,12 +289,10 @@ def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq, t
             fpair = fpair if within else 0.0
             fx = dx * fpair
             fy = dy * fpair
-            fxa += fx
-            fya += fy
+            sfx[a] += fx
+            sfy[a] += fy
             sfx[b] -= fx
             sfy[b] -= fy
-        sfx[a] += fxa
-        sfy[a] += fya
 
 
 def _make(uniform):
@@ -295,8 +302,8 @@ def _make(uniform):
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, dl, btheta, nall, nrod, dnum, dfirst,
                 ox, oy, sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far,
-                width, tier, start, tier_end, partner, kind, cstart, ctier_end,
-                cpartner, ckind, rod, csq, term1, term2, centsq):
+                width, tier, start, tier_end, row, partner, kind, cstart, ctier_end,
+                crow, cpartner, ckind, rod, csq, term1, term2, centsq):
         """Add the forces and torques of this step's terms to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off): the list of rod
@@ -304,7 +311,7 @@ def _make(uniform):
         each row to the tier its rod needs (rod_tiers(), into ``tier``);
         ``dl``: scaled_offsets().
 
-        The force of each term goes to its two sub-particles (partner indices
+        The force of each term goes to its two sub-particles (indices
         are unsigned: no wrap-around test per term), then each rod sums its
         sub-particles' forces and their torques about its centre.  Division
         follows IEEE, as in the rod-pair kernel: two sub-particles at zero
@@ -314,10 +321,10 @@ def _make(uniform):
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0
-        terms(x, sx, sy, sfx, sfy, start, tier_end, tier, partner, kind, rod, csq,
+        terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod, csq,
               term1, term2, centsq, uniform, False)
         if cstart[-1]:
-            terms(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, cpartner, ckind, rod,
+            terms(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, crow, cpartner, ckind, rod,
                   csq, term1, term2, centsq, uniform, True)
         for i in range(nrod):
             fx = 0.0

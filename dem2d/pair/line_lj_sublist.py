@@ -35,17 +35,19 @@ def at_neighbor_build(sim):
 
 
 class TermList:
-    """One list's rows (``start``, ``tier_end``), partners and slots."""
+    """One list's rows (``start``, ``tier_end``: one per owned rod), the two
+    sub-particles of each entry (``row``, ``partner``) and slots."""
 
     def __init__(self):
+        self.row = np.zeros(1024, np.uint32)
         self.partner = np.zeros(1024, np.uint32)
         self.kind = np.zeros(1024, np.int32)
 
-    def reset(self, nown, typed):
-        """Rows for ``nown`` owned sub-particles; a slot per entry if ``typed``."""
-        # unsigned: the step's loop indexes partner[] with no wrap-around test
-        self.start = np.zeros(nown + 1, np.uint32)
-        self.tier_end = np.zeros((nown, kernel.TIERS), np.uint32)
+    def reset(self, nlocal, typed):
+        """Rows for ``nlocal`` owned rods; a slot per entry if ``typed``."""
+        # unsigned: the step's loop indexes with no wrap-around test
+        self.start = np.zeros(nlocal + 1, np.uint32)
+        self.tier_end = np.zeros((nlocal, kernel.TIERS), np.uint32)
         nkind = len(self.partner) if typed else 1       # 1: no slot per entry
         if len(self.kind) != nkind:
             self.kind = np.zeros(nkind, np.int32)
@@ -55,12 +57,13 @@ class TermList:
         if nent <= len(self.partner):
             return True
         self.partner = np.zeros(int(nent * 1.2) + 1024, np.uint32)
+        self.row = np.zeros(len(self.partner), np.uint32)
         if typed:
             self.kind = np.zeros(len(self.partner), np.int32)
         return False
 
     def arrays(self):
-        return self.start, self.tier_end, self.partner, self.kind
+        return self.start, self.tier_end, self.row, self.partner, self.kind
 
 
 class SubPairList:
@@ -112,15 +115,14 @@ class SubPairList:
         n = atom.nlocal
         sub = pair._subparticles(nall)
         dnum, dfirst = sub[:2]
-        nown = int(dfirst[n - 1] + dnum[n - 1]) if n else 0
         self.coeffs = self.coefficient_slots(pair, nall)
         typed = len(self.coeffs[0]) > 1
         shape = kernel.geometry(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall,
                                 *sub)
         ok = False
         while not ok:                 # until both lists fit
-            self.plain.reset(nown, typed)
-            self.tested.reset(nown, typed)
+            self.plain.reset(n, typed)
+            self.tested.reset(n, typed)
             nent = kernel.build(atom.x, atom.line, atom.avec.length, atom.type, n,
                                 nb.neigh, nb.firstneigh, nb.numneigh, pair.cut,
                                 pair.cutsub, nb.skin_seg, dnum, dfirst, sub[4], sub[5],
