@@ -28,7 +28,7 @@ from .line_lj import index_range, place, sub_offset, PRUNE_MIN
 from .neighbor import turn
 
 FASTMATH = {"reassoc", "contract", "nsz"}
-TIERS = 8      # rows split by distance at the build: a step reads only the tiers it needs
+TIERS = 16     # rows split by distance at the build: a step reads only the tiers it needs
 
 
 @njit(cache=True, error_model="numpy")
