@@ -46,23 +46,22 @@ def scaled_offsets(line, blen, nall, dnum, dfirst):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy):
-    """place() from scaled_offsets(): bit for bit the same positions, as
-    both take the axes from one kernel (geometry.axes: inlined here, its
-    polynomial under this kernel's fast-math contraction differed from
-    place()'s by an ulp, and a restart, whose first step tallies energy
-    with the rod-pair kernel, no longer continued a run exactly)."""
+def place_scaled(x, line, btheta, nall, dnum, dfirst, dl, sx, sy):
+    """place()'s positions from scaled_offsets(), bit for bit (both take
+    the axes from one kernel, geometry.axes: inlined here, its polynomial
+    under this kernel's fast-math contraction differed from place()'s by an
+    ulp, and a restart, whose first step tallies energy with the rod-pair
+    kernel, no longer continued a run exactly); returns the axes."""
     ca, sa = axes(line, btheta, nall)
     for i in range(nall):
         c = ca[i]
         s = sa[i]
         xi = x[i, 0]
         yi = x[i, 1]
-        for m in range(dfirst[i], dfirst[i] + dnum[i]):
-            ox[m] = dl[m] * c
-            oy[m] = dl[m] * s
-            sx[m] = xi + ox[m]
-            sy[m] = yi + oy[m]
+        for m in range(np.uint64(dfirst[i]), np.uint64(dfirst[i] + dnum[i])):  # no wrap test
+            sx[m] = xi + dl[m] * c
+            sy[m] = yi + dl[m] * s
+    return ca, sa
 
 
 @njit(cache=True, error_model="numpy")
@@ -88,16 +87,16 @@ def _sort_rod(i, c, cand, crow, cslot, count, start, tier_end, row, partner, kin
     start[i] = nent
     for t in range(TIERS):
         count[t] = 0
-    for e in range(c):
-        count[cand[e] >> 32] += 1
+    for e in range(np.uint64(c)):
+        count[np.uint64(cand[e]) >> np.uint64(32)] += 1
     for t in range(TIERS):
         nent += count[t]
         tier_end[i, t] = nent
         count[t] = nent - count[t]        # where tier t's entries start
     if nent <= len(partner):
-        for e in range(c):
-            t = cand[e] >> 32
-            k = count[t]
+        for e in range(np.uint64(c)):          # unsigned: no wrap-around test
+            t = np.uint64(cand[e]) >> np.uint64(32)
+            k = np.uint64(count[t])
             row[k] = crow[e]
             partner[k] = cand[e] & 0xFFFFFFFF
             if len(kind) > 1:
@@ -143,7 +142,7 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     nmax = 0
     for i in range(nlocal):
         nmax = max(nmax, numneigh[i])
-    rods = np.empty(nmax, np.int64)      # rod i's listed partners, their slots,
+    rods = np.empty(nmax, np.uint64)     # rod i's listed partners, their slots,
     slots = np.empty(nmax, np.int64)     # lists (1: tested), sub-cutoffs (two
     tested = np.empty(nmax, np.int64)    # points: the cutoff) and squared reach
     inner = np.empty(nmax)
@@ -205,20 +204,20 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                                            reachsq[q], math.sqrt(reachsq[q]))
                     blo, bhi = b0 + mlo, b0 + mhi
                 lst = tested[q]
-                c = nc[lst]
+                c = np.uint64(nc[lst])     # unsigned indices: no wrap-around test
                 rq = reachsq[q]
                 iq = inner[q]
-                for b in range(blo, bhi):
+                for b in range(np.uint64(blo), np.uint64(bhi)):
                     dx = xa - sx[b]
                     dy = ya - sy[b]
                     rsq = dx * dx + dy * dy
                     # tier: whole TIERS-ths of the skin beyond the sub-cutoff
                     t = int((math.sqrt(rsq) - iq) * per_w)
-                    cand[lst, c] = (min(max(t, 0), TIERS - 1) << 32) | b
+                    cand[lst, c] = (np.uint64(min(max(t, 0), TIERS - 1)) << np.uint64(32)) | b
                     crow[lst, c] = a
                     if typed:
                         cslot[lst, c] = slots[q]
-                    c += rsq < rq
+                    c += np.uint64(rsq < rq)
                 nc[lst] = c
         nent = _sort_rod(i, nc[0], cand[0], crow[0], cslot[0],
                          count, start, tier_end, row, partner, kind, nent)
@@ -301,7 +300,7 @@ def _make(uniform):
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, dl, btheta, nall, nrod, dnum, dfirst,
-                ox, oy, sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far,
+                sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far,
                 width, tier, start, tier_end, row, partner, kind, cstart, ctier_end,
                 crow, cpartner, ckind, rod, csq, term1, term2, centsq):
         """Add the forces and torques of this step's terms to the first
@@ -313,11 +312,12 @@ def _make(uniform):
 
         The force of each term goes to its two sub-particles (indices
         are unsigned: no wrap-around test per term), then each rod sums its
-        sub-particles' forces and their torques about its centre.  Division
-        follows IEEE, as in the rod-pair kernel: two sub-particles at zero
-        distance give a NaN force for the run's finite-force check.
+        sub-particles' forces and their moments about its centre (offsets
+        dl along its axis).  Division follows IEEE, as in the rod-pair
+        kernel: two sub-particles at zero distance give a NaN force for the
+        run's finite-force check.
         """
-        place_scaled(x, line, btheta, nall, dnum, dfirst, dl, ox, oy, sx, sy)
+        ca, sa = place_scaled(x, line, btheta, nall, dnum, dfirst, dl, sx, sy)
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0
@@ -329,14 +329,16 @@ def _make(uniform):
         for i in range(nrod):
             fx = 0.0
             fy = 0.0
-            tq = 0.0
-            for a in range(dfirst[i], dfirst[i] + dnum[i]):
+            mx = 0.0          # the torque about the centre: the sub-particles'
+            my = 0.0          # offsets are dl times the axis
+            for a in range(np.uint64(dfirst[i]), np.uint64(dfirst[i] + dnum[i])):
                 fx += sfx[a]
                 fy += sfy[a]
-                tq += ox[a] * sfy[a] - oy[a] * sfx[a]
+                mx += dl[a] * sfx[a]
+                my += dl[a] * sfy[a]
             f[i, 0] += fx
             f[i, 1] += fy
-            torque[i] += tq
+            torque[i] += ca[i] * my - sa[i] * mx
 
     return compute
 

@@ -95,8 +95,9 @@ class SubPairList:
             self.build(pair, nall)
         nrod = nall if sim.force.newton_pair else atom.nlocal
         fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
+        dnum, dfirst, _, _, sx, sy = pair._subparticles(nall)
         return fn, (atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall,
-                    nrod, *pair._subparticles(nall), self.sfx, self.sfy, nb.xhold,
+                    nrod, dnum, dfirst, sx, sy, self.sfx, self.sfy, nb.xhold,
                     nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
                     nb.skin_seg / kernel.TIERS, self.tier, *self.plain.arrays(),
                     *self.tested.arrays(), self.rod, *self.coeffs)
