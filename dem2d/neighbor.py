@@ -60,7 +60,7 @@ class Neighbor:
         self.rotation = False
         self.skin_seg = self.skin     # segment skin, set at init
         self._bins = None             # bin sort buffers, reused between builds
-        self._cand = np.zeros(0, np.int64)   # one row's centre-cutoff survivors
+        self._cand = np.zeros(0, np.uint64)  # one row's centre-cutoff survivors
         self._pairq = None            # build_half's queue of pairs to measure
 
     def restart_settings(self) -> dict:
@@ -292,7 +292,7 @@ class Neighbor:
         bins = self._bin_buffers(nall, int(nb[0] * nb[1]))
         full = kn.bin_atoms(x, atom.tag, nall, lo, binsize, nb[0], nb[1], *bins)
         if len(self._cand) < 9 * full:
-            self._cand = np.zeros(9 * full, np.int64)
+            self._cand = np.zeros(9 * full, np.uint64)
         queue = self._queue(2 * len(self._cand))
         ends = rod_ends(atom.x, atom.line, atom.avec.length, atom.avec.theta, nall)
         while True:

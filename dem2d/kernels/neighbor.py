@@ -107,13 +107,14 @@ def build_half(x, tag, atype, molecule, mask, nlocal, cutneighsq, cutmaxsq, atom
         by = b // nbx
         x0 = max(bx - 1, 0)
         x1 = min(bx + 2, nbx)
-        m = 0
+        m = np.uint64(0)              # unsigned slots: no wrap-around test
         for sy in range(max(by - 1, 0), min(by + 2, nby)):
-            for k in range(binstart[sy * nbx + x0], binstart[sy * nbx + x1]):
+            for k in range(np.uint64(binstart[sy * nbx + x0]),
+                           np.uint64(binstart[sy * nbx + x1])):
                 dx = xi - xb[k, 0]
                 dy = yi - xb[k, 1]
                 cand[m] = k
-                m += (dx * dx + dy * dy < cutmaxsq) & (tagb[k] >= tlo)
+                m += np.uint64((dx * dx + dy * dy < cutmaxsq) & (tagb[k] >= tlo))
         hxi0 = min(ends[i, 0], ends[i, 2])
         hxi1 = max(ends[i, 0], ends[i, 2])
         hyi0 = min(ends[i, 1], ends[i, 3])
