@@ -14,6 +14,7 @@ LAMMPS's newer AtomVec styles:
 import numpy as np
 
 from .errors import DemError
+from .kernels import comm as kcomm
 
 FIELDS_COMM = ("x", "theta")                     # kernels/comm.py packs these
 FIELDS_COMM_VEL = ("x", "theta", "v", "omega")
@@ -189,28 +190,22 @@ class AtomVecLine:
 
     def copy_border(self, idx, shift, vshift=None, vel=False):
         """Append ghosts that are images of this rank's own atoms ``idx`` (a
-        swap to the rank itself): the border fields copied array to array,
-        the same values as unpack_border(pack_border(...)) without the buffer."""
+        swap to the rank itself): the border fields copied in one kernel
+        (kernels/comm.copy_border, which lists them), the same values as
+        unpack_border(pack_border(...)) without the buffer."""
         atom = self.atom
-        fields = FIELDS_BORDER_VEL if vel else FIELDS_BORDER
         first = atom.nall
         n = len(idx)
         atom.grow(first + n)
-        new = slice(first, first + n)
-        for name in fields:
-            if name not in BONUS_FIELDS:
-                arr = getattr(atom, name)
-                arr[new] = arr[idx]
-        atom.x[new] += shift
+        nb = self.nlocal_bonus + self.nghost_bonus
+        self.grow_bonus(nb + n)
+        self.nghost_bonus += kcomm.copy_border(
+            atom.x, atom.tag, atom.type, atom.mask, atom.molecule, atom.radius, atom.rmass,
+            atom.v, atom.omega, atom.line, self.length, self.theta, self.ilocal,
+            np.asarray(idx, np.int64), first, float(shift[0]), float(shift[1]), nb, vel)
         if vel and vshift is not None:
-            atom.v[new] += vshift
+            atom.v[first:first + n] += vshift
         atom.nghost += n
-        line = atom.line[idx]
-        rows = np.flatnonzero(line >= 0)
-        atom.line[new] = -1
-        src = line[rows]
-        self.nghost_bonus += self._append_bonus(first + rows, self.length[src],
-                                                self.theta[src])
 
     def _bonus_from_rows(self, first, buf, cols, ghost):
         atom = self.atom

@@ -102,3 +102,38 @@ def unpack_reverse(f, torque, sendlist, start, buf):
             f[j, 1] += buf[k, 1]
             torque[j] += buf[k, 2]
             k += 1
+
+
+@njit(cache=True, error_model="numpy")
+def copy_border(x, tag, atype, mask, molecule, radius, rmass, v, omega, line, blen, btheta,
+                ilocal, idx, first, sx, sy, nb, vel):
+    """Ghosts first.. as images of this rank's atoms ``idx`` shifted by (sx,
+    sy): the fields of AtomVecLine's FIELDS_BORDER (and v, omega with
+    ``vel``) in one loop, each rod's bonus entry appended from entry ``nb``
+    on in the order of the ghosts.  Returns the number of entries added."""
+    k = nb
+    for m in range(len(idx)):
+        j = idx[m]
+        i = first + m
+        x[i, 0] = x[j, 0] + sx
+        x[i, 1] = x[j, 1] + sy
+        tag[i] = tag[j]
+        atype[i] = atype[j]
+        mask[i] = mask[j]
+        molecule[i] = molecule[j]
+        radius[i] = radius[j]
+        rmass[i] = rmass[j]
+        if vel:
+            v[i, 0] = v[j, 0]
+            v[i, 1] = v[j, 1]
+            omega[i] = omega[j]
+        b = line[j]
+        if b >= 0:
+            blen[k] = blen[b]
+            btheta[k] = btheta[b]
+            ilocal[k] = i
+            line[i] = k
+            k += 1
+        else:
+            line[i] = -1
+    return k - nb
