@@ -56,9 +56,10 @@ class SwapRun:
 
     def __init__(self, swaps):
         self.swaps = swaps
-        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.int64)
-        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.int64)
-        self.first = np.array([s.first for s in swaps], np.int64)
+        # unsigned: the pack loops index with them and no wrap-around test
+        self.sendlist = np.concatenate([s.sendlist for s in swaps]).astype(np.uint64)
+        self.start = np.cumsum([0] + [len(s.sendlist) for s in swaps]).astype(np.uint64)
+        self.first = np.array([s.first for s in swaps], np.uint64)
         self.pbc = np.array([s.pbc for s in swaps], float).reshape(len(swaps), 2)
 
 
@@ -76,7 +77,7 @@ class Remote(SwapRun):
     def __init__(self, swaps):
         super().__init__(swaps)
         self.dest, self.src = swaps[0].sendproc, swaps[0].recvproc
-        self.rstart = np.cumsum([0] + [s.nrecv for s in swaps]).astype(np.int64)
+        self.rstart = np.cumsum([0] + [s.nrecv for s in swaps]).astype(np.uint64)
         self.nsend, self.nrecv = int(self.start[-1]), int(self.rstart[-1])
         self.fsend, self.frecv = None, None
         self.rsend, self.rrecv = np.empty((self.nrecv, 3)), np.empty((self.nsend, 3))
@@ -552,7 +553,7 @@ def _warm_remote():
     the types of its calls: no one-rank warm-up scene reaches them."""
     x, v, omega, theta = np.zeros((1, 2)), np.zeros((1, 2)), np.zeros(1), np.zeros(1)
     line = np.zeros(1, np.int32)
-    none, one = np.zeros(0, np.int64), np.zeros(1, np.int64)
+    none, one = np.zeros(0, np.uint64), np.zeros(1, np.uint64)
     lx, ly = np.ones(2)
     for vel in (False, True):
         buf = np.empty((0, 6 if vel else 3))
