@@ -315,8 +315,9 @@ class Neighbor:
         b = self._bins
         if b is None or len(b[0]) < nall or len(b[1]) < nbin + 1:
             na, nbn = nall + nall // 4 + 64, nbin + nbin // 4 + 65
+            # order unsigned: the build indexes with it and no wrap-around test
             b = self._bins = (np.zeros(na, np.int64), np.zeros(nbn, np.int64),
-                              np.zeros(na, np.int64), np.zeros((na, 2)),
+                              np.zeros(na, np.uint64), np.zeros((na, 2)),
                               np.zeros(na, np.int64))
         return b
 
