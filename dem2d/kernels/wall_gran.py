@@ -114,10 +114,21 @@ def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, ma
                     continue
                 if delta > r and deep < 0:
                     deep = i
-                phi, fx, fy, _, _ = wall_contact(i, ex, ey, nx, ny, delta, r, 1.0, 1.0,
-                                                 surf[w], x, v, omega, vd, wd, f, torque,
-                                                 rmass[i], mk, model, coef, history,
-                                                 update, dt, hist, k, sqrt_reff)
+                # spring and force stored here, not in a helper: an inlined
+                # function writing hist, f, torque costs an atomic reference
+                # count pair per contact (kernels/wall_contact.py)
+                sx = hist[i, k] if history else 0.0
+                sy = hist[i, k + 1] if history else 0.0
+                phi, fx, fy, tq, _, _, sx, sy = wall_contact(
+                    ex, ey, nx, ny, delta, r, 1.0, 1.0, surf, w, 0, x[i, 0], x[i, 1],
+                    v[i, 0], v[i, 1], omega[i], vd[i, 0], vd[i, 1], wd[i], rmass[i], mk,
+                    model, coef, history, update, dt, sx, sy, sqrt_reff)
+                if history:
+                    hist[i, k] = sx
+                    hist[i, k + 1] = sy
+                f[i, 0] += fx
+                f[i, 1] += fy
+                torque[i] += tq
                 energy += phi
                 fw[2 * w] += fx
                 fw[2 * w + 1] += fy

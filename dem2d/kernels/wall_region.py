@@ -305,9 +305,19 @@ def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, ma
                     continue
                 if delta > r and deep < 0:
                     deep = i
-                phi, fx, fy, cx, cy = wall_contact(
-                    i, ex, ey, nx, ny, delta, r, 1.0, 1.0, terms[t, 6:11], x, v, omega, vd, wd,
-                    f, torque, m, mk, model, coef, history, update, dt, hist, k, sqrt_reff)
+                # stored here, not in a helper (see kernels/wall_gran.py)
+                sx = hist[i, k] if history else 0.0
+                sy = hist[i, k + 1] if history else 0.0
+                phi, fx, fy, tq, cx, cy, sx, sy = wall_contact(
+                    ex, ey, nx, ny, delta, r, 1.0, 1.0, terms, t, 6, x[i, 0], x[i, 1],
+                    v[i, 0], v[i, 1], omega[i], vd[i, 0], vd[i, 1], wd[i], m, mk, model,
+                    coef, history, update, dt, sx, sy, sqrt_reff)
+                if history:
+                    hist[i, k] = sx
+                    hist[i, k + 1] = sy
+                f[i, 0] += fx
+                f[i, 1] += fy
+                torque[i] += tq
                 energy += phi
                 _tally(fw, ref, fx, fy, cx, cy)
         if not polygon:
@@ -375,9 +385,19 @@ def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, ma
                     continue
                 if delta > r and deep < 0:
                     deep = i
-                phi, fx, fy, cx, cy = wall_contact(
-                    i, ex, ey, nx, ny, delta, r, wel, wdis, terms[t, 6:11], x, v, omega, vd, wd,
-                    f, torque, m, mk, model, coef, history, update, dt, hist, k, sqrt_reff)
+                # stored here, not in a helper (see kernels/wall_gran.py)
+                sx = hist[i, k] if history else 0.0
+                sy = hist[i, k + 1] if history else 0.0
+                phi, fx, fy, tq, cx, cy, sx, sy = wall_contact(
+                    ex, ey, nx, ny, delta, r, wel, wdis, terms, t, 6, x[i, 0], x[i, 1],
+                    v[i, 0], v[i, 1], omega[i], vd[i, 0], vd[i, 1], wd[i], m, mk, model,
+                    coef, history, update, dt, sx, sy, sqrt_reff)
+                if history:
+                    hist[i, k] = sx
+                    hist[i, k + 1] = sy
+                f[i, 0] += fx
+                f[i, 1] += fy
+                torque[i] += tq
                 energy += phi
                 _tally(fw, ref, fx, fy, cx, cy)
     return energy, deep
