@@ -80,3 +80,23 @@ def test_inclined_rod_on_frictionless_floor_falls_straight_down(tmp_path):
     end1 = scene.sim.atom.avec.property("end1x", 1)[0]
     end2 = scene.sim.atom.avec.property("end2x", 1)[0]
     assert abs(min(end1, end2) - (x0 - 2.5)) < 1e-3
+
+
+@pytest.mark.parametrize("neigh", ["every 1 delay 0 check yes", "every 1 delay 5 check yes",
+                                   "every 100000 check no"])
+def test_rod_dropped_from_far_above_lands_in_one_run(tmp_path, neigh):
+    """fix wall/gran visits only the rods near a wall at rest while the list is
+    checked every step (kernels/wall_gran.near_rods), else all: a rod beyond
+    h + r + skin of the floor at the run's start must still land on it."""
+    drop, dt = 3.0, 5e-4
+    path = rods_data(tmp_path / "data.drop", BOX, [[0.0, 0.5 + drop]], [0.0], 5.0)
+    scene = Scene(path, BODY.format(g=G, model="hooke/history", kn=1e4, gn=20.0,
+                                    xmu=0.5, dt=dt) + f"neigh_modify {neigh}\n")
+    # one run to 0.3 past the hit (free fall would end 0.78 below the floor);
+    # a Hooke contact of the two ends stops the rod within v sqrt(m / 2 Kn)
+    t_hit = math.sqrt(2.0 * drop / G)
+    scene.run(int((t_hit + 0.3) / dt))
+    y, vy = scene.by_tag("x")[0, 1], scene.by_tag("v")[0, 1]
+    vhit = math.sqrt(2.0 * G * drop)
+    assert 0.5 - 1.1 * vhit * math.sqrt(5.0 / 2e4) < y < 0.5 + drop
+    assert vy > -vhit

@@ -111,6 +111,7 @@ class FixWallGran(Fix):
         self.fw = np.zeros(4)              # this rank's wall forces on rods
         self.fsum = np.zeros(4)            # summed over ranks (pistons: every step)
         self.fpiston = 0.0
+        self.rods_for = None               # (neighbor build, nlocal) of self.rods
 
     def _install_history(self):
         """Per-rod history arrays (Modify puts a fix with ``per_atom`` in Atom.extra)."""
@@ -229,6 +230,7 @@ class FixWallGran(Fix):
                                 "rod, m/4)")
 
     def setup(self):
+        self.rods_for = None           # the group or the rods may have changed
         self._apply(update=False)
 
     def initial_integrate(self):
@@ -271,6 +273,25 @@ class FixWallGran(Fix):
                            f"longer below hi wall {self.walls[1]:g} at step "
                            f"{sim.update.ntimestep}")
 
+    def _rods(self, hist):
+        """The rods the kernel visits, renewed at each neighbor build: those
+        within h + r + skin of a wall at rest when the list is checked every
+        step (a centre then moves less than half the skin from a build, so
+        less than the skin from the build or run setup that chose them; on a
+        pile most rods are far above the floor), else the whole group."""
+        sim = self.sim
+        atom, nb = sim.atom, sim.neighbor
+        key = (nb.ncalls, atom.nlocal)
+        if key != self.rods_for:
+            checked = nb.dist_check and nb.every == 1 and nb.delay == 0 and not nb.once
+            margin = nb.skin if self.at_rest and checked else math.inf
+            self.rods = kernel.near_rods(atom.x, atom.line, atom.avec.length, atom.type,
+                                         self.rad, atom.mask, np.int64(self.groupbit),
+                                         atom.nlocal, np.int64(self.dim), self.walls,
+                                         self.has, margin, bool(self.history), hist)
+            self.rods_for = key
+        return self.rods
+
     def _apply(self, update):
         sim = self.sim
         atom = sim.atom
@@ -280,12 +301,12 @@ class FixWallGran(Fix):
         vd, wd = self.predictor.velocities() if self.predictor and update \
             else (atom.v, atom.omega)
         self.ewall, deep = kernel.compute(atom.x, atom.v, atom.omega, vd, wd, atom.f,
-                                          atom.torque,
-                                          atom.line, avec.length, avec.theta, atom.type,
-                                          atom.rmass, atom.mask, np.int64(self.groupbit),
-                                          atom.nlocal, self.rad, np.int64(self.dim),
-                                          self.walls, self.has, self.wvel, self.mflag,
-                                          self.coef, bool(self.history), bool(update),
+                                          atom.torque, atom.line, avec.length,
+                                          avec.theta, atom.type, atom.rmass,
+                                          self._rods(hist), self.rad,
+                                          np.int64(self.dim), self.walls, self.has,
+                                          self.wvel, self.mflag, self.coef,
+                                          bool(self.history), bool(update),
                                           float(sim.update.dt), hist, self.fw)
         if deep >= 0:
             raise DemError(f"Rod {int(atom.tag[deep])} has an end past the plane of "

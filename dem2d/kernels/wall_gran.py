@@ -50,13 +50,44 @@ def wall_collision(x, i, c, s, r, dim, sign, wall, model, kn, sqrt_reff, m, h, n
                                ksum * nx, ksum * ny, x[i, 0], x[i, 1], 0.0, 0.0)
 
 
+@njit(cache=True, error_model="numpy", inline="always")
+def _within(x, i, dim, walls, has, reach):
+    """Rod i's centre is closer than ``reach`` to a wall."""
+    near = False
+    for w in range(2):
+        sign = 1.0 if w == 0 else -1.0
+        if has[w] and sign * (x[i, dim] - walls[w]) < reach:
+            near = True
+    return near
+
+
 @njit(cache=True, error_model="numpy")
-def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, mask,
-            groupbit, nlocal, rad, dim, walls, has, wvel, model, coef, history,
-            update, dt, hist, fw):
-    """Add wall forces to rods in the group; fw[2 w + c] = their sum, component
-    c, for wall w (0 = lo, 1 = hi).  Damping sees the velocities vd, wd (v,
-    omega or the predicted ones), the friction spring v, omega.
+def near_rods(x, line, blen, atype, rad, mask, groupbit, nlocal, dim, walls, has,
+              margin, history, hist):
+    """Indices of the group's rods whose centre is closer than h + r + margin
+    to a wall (all of them for an infinite margin); the history rows of the
+    others are cleared (they touch no wall)."""
+    rods = np.empty(nlocal, np.int64)
+    n = 0
+    for i in range(nlocal):
+        if not (mask[i] & groupbit) or line[i] < 0:
+            continue
+        if _within(x, i, dim, walls, has, 0.5 * blen[line[i]] + rad[atype[i]] + margin):
+            rods[n] = i
+            n += 1
+        elif history:
+            for k in range(8):
+                hist[i, k] = 0.0
+    return rods[:n]
+
+
+@njit(cache=True, error_model="numpy")
+def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, rods,
+            rad, dim, walls, has, wvel, model, coef, history, update, dt, hist, fw):
+    """Add wall forces to the rods ``rods`` (the group's, or those near_rods
+    keeps; ascending); fw[2 w + c] = their sum, component c, for wall w (0 =
+    lo, 1 = hi).  Damping sees the velocities vd, wd (v, omega or the
+    predicted ones), the friction spring v, omega.
 
     Returns (elastic energy, index of the first rod whose end disc centre is
     past the wall plane, or -1): such a rod is going through the wall.
@@ -68,19 +99,12 @@ def compute(x, v, omega, vd, wd, f, torque, line, blen, btheta, atype, rmass, ma
     surf[:, :2] = wvel
     energy = 0.0
     deep = -1
-    for i in range(nlocal):
-        if not (mask[i] & groupbit) or line[i] < 0:
-            continue
+    for i in rods:
         bl = line[i]
         h = 0.5 * blen[bl]
         r = rad[atype[i]]
         # rods whose centre is farther than h + r from both walls cannot touch
-        near = False
-        for w in range(2):
-            sign = 1.0 if w == 0 else -1.0
-            if has[w] and sign * (x[i, dim] - walls[w]) < h + r:
-                near = True
-        if not near:
+        if not _within(x, i, dim, walls, has, h + r):
             if history:
                 for k in range(8):
                     hist[i, k] = 0.0
