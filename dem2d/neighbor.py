@@ -197,6 +197,12 @@ class Neighbor:
             return self.check_distance()
         return False
 
+    def checked_every_step(self):
+        """Whether every step tests the rebuild distance (``every 1 delay 0
+        check yes``, not ``once``): then no centre is more than half the skin
+        from where it was at the last build."""
+        return self.dist_check and self.every == 1 and self.delay == 0 and not self.once
+
     def checks_next_step(self):
         """Whether the next decide() reduces the rebuild test over the ranks."""
         ago = self.ago + 1

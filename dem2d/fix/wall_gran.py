@@ -283,8 +283,7 @@ class FixWallGran(Fix):
         atom, nb = sim.atom, sim.neighbor
         key = (nb.ncalls, atom.nlocal)
         if key != self.rods_for:
-            checked = nb.dist_check and nb.every == 1 and nb.delay == 0 and not nb.once
-            margin = nb.skin if self.at_rest and checked else math.inf
+            margin = nb.skin if self.at_rest and nb.checked_every_step() else math.inf
             self.rods = kernel.near_rods(atom.x, atom.line, atom.avec.length, atom.type,
                                          self.rad, atom.mask, np.int64(self.groupbit),
                                          atom.nlocal, np.int64(self.dim), self.walls,
