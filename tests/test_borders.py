@@ -8,7 +8,10 @@ import pytest
 
 from test_line_lj_sublist import write_mixed
 
-FIELDS = ("x", "tag", "type", "mask", "molecule", "radius", "rmass", "v", "omega", "line")
+from dem2d.atom_vec_line import BONUS_FIELDS, FIELDS_BORDER_VEL
+
+# every field a border carries (a field added there is compared here too)
+FIELDS = tuple(f for f in FIELDS_BORDER_VEL if f not in BONUS_FIELDS) + ("line",)
 
 
 def _sim(path, vel):
