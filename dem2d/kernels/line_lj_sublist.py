@@ -79,9 +79,9 @@ def geometry(x, line, blen, btheta, nall, dnum, dfirst, ox, oy, sx, sy):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _sort_rod(i, c, cand, crow, cslot, count, start, tier_end, row, partner, kind, nent):
+def _sort_rod(i, c, cand, cand_row, cslot, count, start, tier_end, row, partner, kind, nent):
     """Append rod i's ``c`` candidates (tier << 32 | partner, and their own
-    sub-particles ``crow``) to one list in tier order (a stable counting
+    sub-particles ``cand_row``) to one list in tier order (a stable counting
     sort: within a tier, in the order found); return the list's new number
     of entries (entries past its length are counted, not written)."""
     start[i] = nent
@@ -97,7 +97,7 @@ def _sort_rod(i, c, cand, crow, cslot, count, start, tier_end, row, partner, kin
         for e in range(np.uint64(c)):          # unsigned: no wrap-around test
             t = np.uint64(cand[e]) >> np.uint64(32)
             k = np.uint64(count[t])
-            row[k] = crow[e]
+            row[k] = cand_row[e]
             partner[k] = cand[e] & 0xFFFFFFFF
             if len(kind) > 1:
                 kind[k] = cslot[e]
@@ -117,7 +117,7 @@ def _grown(a, cap):
 @njit(cache=True, error_model="numpy")
 def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub,
           skin_seg, dnum, dfirst, sx, sy, sp, ux, uy, start, tier_end, row, partner, kind,
-          cstart, ctier_end, crow_, cpartner, ckind):
+          cstart, ctier_end, crow, cpartner, ckind):
     """Fill both sub-particle pair lists in one pass over the listed rod
     pairs; return their numbers of entries.
 
@@ -151,7 +151,7 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
     typed = len(kind) > 1
     cap = 16                             # one rod's candidates per list: tier <<
     cand = np.empty((2, cap), np.int64)  # 32 | partner, own sub-particle, slot
-    crow = np.empty((2, cap), np.int64)
+    cand_row = np.empty((2, cap), np.int64)
     cslot = np.empty((2, cap if typed else 0), np.int64)
     count = np.zeros(TIERS, np.int64)
     nc = np.zeros(2, np.int64)
@@ -182,7 +182,7 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
             if cap < max(nc[0], nc[1]) + ncand + 1:
                 cap = 2 * (max(nc[0], nc[1]) + ncand + 1)
                 cand = _grown(cand, cap)
-                crow = _grown(crow, cap)
+                cand_row = _grown(cand_row, cap)
                 if typed:
                     cslot = _grown(cslot, cap)
             xa = sx[a]
@@ -214,16 +214,16 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                     # tier: whole TIERS-ths of the skin beyond the sub-cutoff
                     t = int((math.sqrt(rsq) - iq) * per_w)
                     cand[lst, c] = (np.uint64(min(max(t, 0), TIERS - 1)) << np.uint64(32)) | b
-                    crow[lst, c] = a
+                    cand_row[lst, c] = a
                     if typed:
                         cslot[lst, c] = slots[q]
                     c += np.uint64(rsq < rq)
                 nc[lst] = c
-        nent = _sort_rod(i, nc[0], cand[0], crow[0], cslot[0],
+        nent = _sort_rod(i, nc[0], cand[0], cand_row[0], cslot[0],
                          count, start, tier_end, row, partner, kind, nent)
         if nc[1]:
-            ncent = _sort_rod(i, nc[1], cand[1], crow[1], cslot[1],
-                              count, cstart, ctier_end, crow_, cpartner, ckind, ncent)
+            ncent = _sort_rod(i, nc[1], cand[1], cand_row[1], cslot[1],
+                              count, cstart, ctier_end, crow, cpartner, ckind, ncent)
         else:                     # the common empty row of the c list: no sort
             cstart[i] = ncent
             ctier_end[i, :] = ncent
@@ -234,7 +234,7 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
 
 @njit(cache=True, error_model="numpy")
 def rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier):
-    """The last tier each owned rod's rows need on this step: its own
+    """The last tier each owned rod's row needs on this step: its own
     farthest point moved |dr| + (l/2)|d theta| since the build, any other
     rod's at most ``far`` (the largest over all rods and ranks, with the box
     motion), so their sub-particles came at most the sum closer.  Most rods

@@ -76,7 +76,7 @@ class SubPairList:
         self.tested = TermList()
 
     def compute(self, pair):
-        """Add the forces and torques of this step's terms (each rod's rows
+        """Add the forces and torques of this step's terms (each rod's row
         to the tier its and the others' drift since the build needs)."""
         fn, args = self._call(pair)
         fn(*args)
