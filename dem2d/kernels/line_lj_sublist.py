@@ -174,39 +174,56 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
             rods[m] = j
             reachsq[m] = (inner[m] + skin_seg) ** 2
             m += 1
-        ncand = 0                        # the most one sub-particle can add
-        for q in range(m):
-            ncand += dnum[rods[q]]
         nc[:] = 0
-        for a in range(dfirst[i], dfirst[i] + dnum[i]):
-            if cap < max(nc[0], nc[1]) + ncand + 1:
-                cap = 2 * (max(nc[0], nc[1]) + ncand + 1)
+        a0 = dfirst[i]
+        na = dnum[i]
+        for q in range(m):
+            j = rods[q]
+            # the sub-particles of i within the reach of rod j's span: an
+            # interval (the distance to a segment is convex along i's axis),
+            # found without a branch per sub-particle
+            xj = x[j, 0]
+            yj = x[j, 1]
+            uxj = ux[j]
+            uyj = uy[j]
+            spj = sp[j]
+            lim = reachsq[q] * (1.0 + 1e-12)
+            alo = na
+            ahi = 0
+            for e in range(na):
+                px = sx[a0 + e] - xj
+                py = sy[a0 + e] - yj
+                along = px * uxj + py * uyj
+                h = py * uxj - px * uyj
+                off = along - min(max(along, -spj), spj)
+                ok = h * h + off * off < lim
+                alo = min(alo, e if ok else na)
+                ahi = max(ahi, e + 1 if ok else 0)
+            # room for what they can add: each at most the b range of
+            # index_range() (its width, plus its roundings) or all of rod j
+            nb = dnum[j]
+            if nb >= PRUNE_MIN:
+                nb = min(nb, int(2.0 * math.sqrt(reachsq[q]) * nb / blen[line[j]]) + 8)
+            need = max(nc[0], nc[1]) + (ahi - alo) * nb + 1
+            if cap < need:
+                cap = 2 * need
                 cand = _grown(cand, cap)
                 cand_row = _grown(cand_row, cap)
                 if typed:
                     cslot = _grown(cslot, cap)
-            xa = sx[a]
-            ya = sy[a]
-            for q in range(m):
-                j = rods[q]
-                # sub-particle a must come within the reach of rod j's span
-                px = xa - x[j, 0]
-                py = ya - x[j, 1]
-                along = px * ux[j] + py * uy[j]
-                h = py * ux[j] - px * uy[j]
-                off = along - min(max(along, -sp[j]), sp[j])
-                if h * h + off * off >= reachsq[q] * (1.0 + 1e-12):
-                    continue
-                b0 = dfirst[j]
+            lst = tested[q]
+            c = np.uint64(nc[lst])         # unsigned indices: no wrap-around test
+            rq = reachsq[q]
+            iq = inner[q]
+            b0 = dfirst[j]
+            for a in range(a0 + alo, a0 + ahi):
+                xa = sx[a]
+                ya = sy[a]
                 blo, bhi = b0, b0 + dnum[j]
                 if dnum[j] >= PRUNE_MIN:
-                    mlo, mhi = index_range(px, py, ux[j], uy[j], blen[line[j]], dnum[j],
-                                           reachsq[q], math.sqrt(reachsq[q]))
+                    mlo, mhi = index_range(xa - xj, ya - yj, uxj, uyj, blen[line[j]],
+                                           dnum[j], rq, math.sqrt(rq))
                     blo, bhi = b0 + mlo, b0 + mhi
-                lst = tested[q]
-                c = np.uint64(nc[lst])     # unsigned indices: no wrap-around test
-                rq = reachsq[q]
-                iq = inner[q]
                 for b in range(np.uint64(blo), np.uint64(bhi)):
                     dx = xa - sx[b]
                     dy = ya - sy[b]
@@ -218,7 +235,7 @@ def build(x, line, blen, atype, nlocal, neigh, firstneigh, numneigh, cut, cutsub
                     if typed:
                         cslot[lst, c] = slots[q]
                     c += np.uint64(rsq < rq)
-                nc[lst] = c
+            nc[lst] = c
         nent = _sort_rod(i, nc[0], cand[0], cand_row[0], cslot[0],
                          count, start, tier_end, row, partner, kind, nent)
         if nc[1]:
