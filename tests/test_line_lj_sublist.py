@@ -1,5 +1,5 @@
 """pair line/lj's per-step path, the list of sub-particle pairs (issue 19):
-the same forces as the rod-pair kernel that tests every sub-particle pair of
+the same forces (and energy and virial on energy steps) as the rod-pair kernel that tests every sub-particle pair of
 every listed rod pair, and LAMMPS's trajectory, for rods of two sub-particle
 counts (one long enough for the index-range search), point particles, three
 types with their own coefficients, and rod pairs that need the centre test."""
@@ -85,25 +85,34 @@ def _sim(work, cut, steps):
     return sim
 
 
-def assert_list_gives_rod_pair_forces(sim):
+def assert_list_gives_rod_pair_forces(sim, eflag=False):
     """pair.compute on a plain step (forced to build its list anew, so that
     the list path is seen to run) gives the rod-pair kernel's forces and
-    torques on every listed rod pair, to 1e-12 of the largest of each."""
+    torques on every listed rod pair, to 1e-12 of the largest of each; with
+    ``eflag`` also its energy (to 1e-12) and virial (the sum of centre x
+    force over the rods against the sum over rod pairs: to 1e-10 of the
+    largest component)."""
     from dem2d.kernels import line_lj
     pair, atom = sim.force.pair, sim.atom
     pair.sublist.key = None
     out = []
-    for fn in (lambda: pair.compute(False),
-               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, False,
+    for fn in (lambda: pair.compute(eflag),
+               lambda: pair._call(line_lj.compute, atom.nlocal, atom.nall, eflag,
                                   drift=np.inf)):
         atom.f[:] = 0.0
         atom.torque[:] = 0.0
+        pair.out[:] = np.nan
         fn()
-        out.append((atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy()))
+        out.append((atom.f[:atom.nall].copy(), atom.torque[:atom.nall].copy(),
+                    pair.out[:4].copy()))
     assert pair.sublist.key == (sim.neighbor.ncalls, atom.nall)      # the list ran
-    for got, ref in zip(*out):
+    for got, ref in list(zip(*out))[:2]:
         assert np.abs(ref).max() > 0.1
         assert np.abs(got - ref).max() <= 1e-12 * np.abs(ref).max()
+    if eflag:
+        got, ref = out[0][2], out[1][2]
+        assert abs(ref[0]) > 0.1 and abs(got[0] - ref[0]) <= 1e-12 * abs(ref[0])
+        assert np.abs(got[1:] - ref[1:]).max() <= 1e-10 * np.abs(ref[1:]).max()
 
 
 @pytest.mark.parametrize("cut, tested", [(20.0, False), (8.0, True)])
@@ -114,10 +123,10 @@ def test_sub_particle_list_gives_the_rod_pair_kernels_forces(work, cut, tested):
     sim = _sim(work, cut, 0)
     pair, atom, nb = sim.force.pair, sim.atom, sim.neighbor
     tiers = set()
-    for _ in range(8):
+    for k in range(8):
         sim.input.one("run 60")
         assert nb.drift <= nb.skin_seg
-        assert_list_gives_rod_pair_forces(sim)
+        assert_list_gives_rod_pair_forces(sim, eflag=k % 2 == 1)
         tiers.update(pair.sublist.tier.tolist())
     assert len(tiers) >= 3
     lst = pair.sublist

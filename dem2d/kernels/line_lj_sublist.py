@@ -271,16 +271,17 @@ def rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, ti
 
 @njit(cache=True, error_model="numpy", fastmath=FASTMATH, inline="always")
 def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod, csq, term1,
-          term2, centsq, uniform, centre):
+          term2, centsq, uniform, centre, energy):
     """The loop over one list's entries (each rod's tiers 0..``tier`` of
     it): one coefficient set (``uniform``: slot 0's) or the entry's own
     slot; with ``centre`` a term counts only while its rods' centres are
-    within the pair cutoff.  Both flags are constants where compute()
-    inlines it."""
+    within the pair cutoff; returns the terms' energy if ``energy`` (else
+    0).  The flags are constants where compute() inlines it."""
     c0 = csq[0]
     t10 = term1[0]
     t20 = term2[0]
     cc0 = centsq[0]
+    eng = 0.0
     for i in range(len(start) - 1):
         for k in range(start[i], tier_end[i, tier[i]]):
             a = row[k]
@@ -303,29 +304,36 @@ def terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod, c
                 dyc = x[i, 1] - x[j, 1]
                 within = within & (dxc * dxc + dyc * dyc < cc)
             fpair = fpair if within else 0.0
+            if energy:
+                eng += r6inv * (t1 / 12.0 * r6inv - t2 / 6.0) if within else 0.0
             fx = dx * fpair
             fy = dy * fpair
             sfx[a] += fx
             sfy[a] += fy
             sfx[b] -= fx
             sfy[b] -= fy
+    return eng
 
 
-def _make(uniform):
+def _make(uniform, energy):
     """compute() with one coefficient set for every entry (``uniform``) or
-    the entry's own slot."""
+    the entry's own slot; tallying energy and virial (``energy``) or not."""
 
     @njit(cache=True, error_model="numpy", fastmath=FASTMATH)
     def compute(x, f, torque, line, dl, btheta, nall, nrod, dnum, dfirst,
                 sx, sy, sfx, sfy, xhold, thetahold, halflen, nlocal, far,
                 width, tier, start, tier_end, row, partner, kind, cstart, ctier_end,
-                crow, cpartner, ckind, rod, csq, term1, term2, centsq):
+                crow, cpartner, ckind, rod, csq, term1, term2, centsq, out):
         """Add the forces and torques of this step's terms to the first
         ``nrod`` rods (all of them with newton on: ghost rods' shares go back
         to their owners; the owned ones with newton off): the list of rod
         pairs that need no centre test, then the ``c`` list of those that do,
         each row to the tier its rod needs (rod_tiers(), into ``tier``);
-        ``dl``: scaled_offsets().
+        ``dl``: scaled_offsets().  With ``energy`` (newton on only), out[0]
+        = the terms' energy and out[1:4] = the virial xx, yy, xy as the sum
+        of centre x pair force over every rod, ghosts included (LAMMPS's
+        virial_fdotr_compute: the same as the sum over rod pairs of centre
+        separation x pair force, to round-off).
 
         The force of each term goes to its two sub-particles (indices
         are unsigned: no wrap-around test per term), then each rod sums its
@@ -338,11 +346,14 @@ def _make(uniform):
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
         sfx[:] = 0.0
         sfy[:] = 0.0
-        terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod, csq,
-              term1, term2, centsq, uniform, False)
+        eng = terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod,
+                    csq, term1, term2, centsq, uniform, False, energy)
         if cstart[-1]:
-            terms(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, crow, cpartner, ckind, rod,
-                  csq, term1, term2, centsq, uniform, True)
+            eng += terms(x, sx, sy, sfx, sfy, cstart, ctier_end, tier, crow, cpartner,
+                         ckind, rod, csq, term1, term2, centsq, uniform, True, energy)
+        wxx = 0.0
+        wyy = 0.0
+        wxy = 0.0
         for i in range(nrod):
             fx = 0.0
             fy = 0.0
@@ -356,12 +367,23 @@ def _make(uniform):
             f[i, 0] += fx
             f[i, 1] += fy
             torque[i] += ca[i] * my - sa[i] * mx
+            if energy:
+                wxx += x[i, 0] * fx
+                wyy += x[i, 1] * fy
+                wxy += x[i, 0] * fy
+        if energy:
+            out[0] = eng
+            out[1] = wxx
+            out[2] = wyy
+            out[3] = wxy
 
     return compute
 
 
-compute_uniform = _make(True)
-compute_typed = _make(False)
+compute_uniform = _make(True, False)
+compute_typed = _make(False, False)
+compute_uniform_energy = _make(True, True)
+compute_typed_energy = _make(False, True)
 
 
 def coefficient_slots(cutsq, cutsubsq, epsilon, sigma):

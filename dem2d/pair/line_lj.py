@@ -113,19 +113,23 @@ class PairLineLJ(Pair):
         return self.cutsub.copy()
 
     def compute(self, eflag):
-        """The sub-particle pair list on plain steps; the rod-pair kernel when
-        energy or a per-rod virial is tallied.  A step without a distance
+        """The sub-particle pair list, also on energy steps with newton on
+        (its virial is LAMMPS's f dot r); the rod-pair kernel when a per-rod
+        virial is tallied, for energy with newton off (owned-ghost pairs count
+        half), and beyond the list's reach.  A step without a distance
         check (``neigh_modify delay``, ``every N``, ``check no``, ``once``)
         reads all of the list's tiers: the list then holds every term under
         the same bound the pruned rod-pair list relies on (no rod end moved
         more than half the segment skin since the build)."""
-        atom = self.sim.atom
-        nb = self.sim.neighbor
+        sim = self.sim
+        atom = sim.atom
+        nb = sim.neighbor
         beyond = math.isfinite(nb.drift) and nb.drift * (1.0 + 1e-9) + 1e-12 >= nb.skin_seg
-        if eflag or self.vatom.shape[0] or not nb.track_segments or beyond:
+        if (eflag and not sim.force.newton_pair) or self.vatom.shape[0] or \
+                not nb.track_segments or beyond:
             self._call(self.kernel, atom.nlocal, atom.nall, bool(eflag))
         else:
-            self.sublist.compute(self)
+            self.sublist.compute(self, bool(eflag))
         if eflag:
             self.eng_vdwl = self.out[0]
             self.virial[:] = self.out[1:4]

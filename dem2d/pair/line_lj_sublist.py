@@ -75,18 +75,21 @@ class SubPairList:
         self.plain = TermList()
         self.tested = TermList()
 
-    def compute(self, pair):
+    def compute(self, pair, eflag=False):
         """Add the forces and torques of this step's terms (each rod's row
-        to the tier its and the others' drift since the build needs)."""
-        fn, args = self._call(pair)
+        to the tier its and the others' drift since the build needs), and
+        with ``eflag`` (newton on) their energy and virial to pair.out."""
+        fn, args = self._call(pair, eflag)
         fn(*args)
 
     def preload(self, pair):
         """Build the list for the setup's neighbor list and load the step's
-        kernel, before the loop (jit.preload)."""
+        kernels, before the loop (jit.preload)."""
         preload(*self._call(pair))
+        if pair.sim.force.newton_pair:
+            preload(*self._call(pair, True))
 
-    def _call(self, pair):
+    def _call(self, pair, eflag=False):
         """The step's kernel and its arguments (the list built if stale)."""
         sim = pair.sim
         atom, nb = sim.atom, sim.neighbor
@@ -94,13 +97,16 @@ class SubPairList:
         if self.key != (nb.ncalls, nall):
             self.build(pair, nall)
         nrod = nall if sim.force.newton_pair else atom.nlocal
-        fn = kernel.compute_uniform if len(self.coeffs[0]) == 1 else kernel.compute_typed
+        if len(self.coeffs[0]) == 1:
+            fn = kernel.compute_uniform_energy if eflag else kernel.compute_uniform
+        else:
+            fn = kernel.compute_typed_energy if eflag else kernel.compute_typed
         dnum, dfirst, _, _, sx, sy = pair._subparticles(nall)
         return fn, (atom.x, atom.f, atom.torque, atom.line, self.dl, atom.avec.theta, nall,
                     nrod, dnum, dfirst, sx, sy, self.sfx, self.sfy, nb.xhold,
                     nb.thetahold, atom.radius, atom.nlocal, nb.drift_one,
                     nb.skin_seg / kernel.TIERS, self.tier, *self.plain.arrays(),
-                    *self.tested.arrays(), self.rod, *self.coeffs)
+                    *self.tested.arrays(), self.rod, *self.coeffs, pair.out)
 
     def build(self, pair, nall):
         """Both lists, from the rods where they were at the neighbor build
