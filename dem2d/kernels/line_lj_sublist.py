@@ -344,8 +344,7 @@ def _make(uniform, energy):
         """
         ca, sa = place_scaled(x, line, btheta, nall, dnum, dfirst, dl, sx, sy)
         rod_tiers(x, xhold, line, btheta, thetahold, halflen, nlocal, far, width, tier)
-        sfx[:] = 0.0
-        sfy[:] = 0.0
+        # sfx, sfy are zero here: zeros at the build, then cleared as read
         eng = terms(x, sx, sy, sfx, sfy, start, tier_end, tier, row, partner, kind, rod,
                     csq, term1, term2, centsq, uniform, False, energy)
         if cstart[-1]:
@@ -364,6 +363,8 @@ def _make(uniform, energy):
                 fy += sfy[a]
                 mx += dl[a] * sfx[a]
                 my += dl[a] * sfy[a]
+                sfx[a] = 0.0          # cleared as read: no separate pass over
+                sfy[a] = 0.0          # arrays that outgrow the cache (40,000 rods)
             f[i, 0] += fx
             f[i, 1] += fy
             torque[i] += ca[i] * my - sa[i] * mx
@@ -371,6 +372,9 @@ def _make(uniform, energy):
                 wxx += x[i, 0] * fx
                 wyy += x[i, 1] * fy
                 wxy += x[i, 0] * fy
+        if nrod < nall:                   # newton off: the ghosts' shares unread
+            sfx[dfirst[nrod]:] = 0.0
+            sfy[dfirst[nrod]:] = 0.0
         if energy:
             out[0] = eng
             out[1] = wxx
