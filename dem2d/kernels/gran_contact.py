@@ -29,12 +29,12 @@ def elastic(delta, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def hertz_spring(rx, ry, nx, ny, vhx, vhy, q, fel, stiff, midstep, dt):
+def hertz_spring(w, nx, ny, vhx, vhy, q, fel, stiff, midstep, dt):
     """One step of the Hertz spring w (force -kt q w, energy kt w^2/2,
     q = (delta R_eff)^(1/4)), discretely passive.
 
-    (rx, ry) is w rotated into the current tangent t = (-ny, nx) (one line in
-    2D, so w is a signed scalar along t); the step's tangential displacement
+    w is the spring rotated into the current tangent t = (-ny, nx) (one line
+    in 2D, so w is a signed scalar along t); the step's tangential displacement
     is a = v_t dt with the half-step velocity vh.  Velocity Verlet applies the
     force F_n over the half steps around t_n, so over a whole contact the
     bodies lose exactly the sum of the trapezoid works -(F_(n-1) + F_n) a_n / 2
@@ -54,12 +54,9 @@ def hertz_spring(rx, ry, nx, ny, vhx, vhy, q, fel, stiff, midstep, dt):
     towards q_(n-1) just enough (|w_n| <= q_(n-1) |a|, the force is tiny).  A
     spring that must slip from one Coulomb limit through zero to the other
     within one step (a contact about to open) has none at all.  fel / stiff
-    is delta.  Returns (w_n t, the force factor).
+    is delta.  Returns (w_n, the force factor).
     """
-    tx = -ny
-    ty = nx
-    w = rx * tx + ry * ty
-    a = (vhx * tx + vhy * ty) * dt
+    a = (vhy * nx - vhx * ny) * dt
     start = 1.0                                  # delta_(n-1) / delta_n
     if fel > 0.0:
         start += dt * (vhx * nx + vhy * ny) * stiff / fel
@@ -73,8 +70,7 @@ def hertz_spring(rx, ry, nx, ny, vhx, vhy, q, fel, stiff, midstep, dt):
         # factor q; the smallest factor above it that has one (a double root)
         u = 2.0 * w / a + q0
         fac = math.sqrt(q0 * q0 - u * u)
-        wn = 0.5 * fac * a
-        return wn * tx, wn * ty, fac
+        return 0.5 * fac * a, fac
     # the increment, clamped into the interval
     y = q * a
     if midstep:
@@ -82,8 +78,7 @@ def hertz_spring(rx, ry, nx, ny, vhx, vhy, q, fel, stiff, midstep, dt):
         y = q * math.sqrt(math.sqrt(mid)) * a if mid > 0.0 else 0.0
     big = -0.5 * (b + math.copysign(math.sqrt(disc), b))
     small = -c / big if big != 0.0 else 0.0
-    wn = w + min(max(y, min(big, small)), max(big, small))
-    return wn * tx, wn * ty, q
+    return w + min(max(y, min(big, small)), max(big, small)), q
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -127,10 +122,10 @@ def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, histor
         fdamp = -fel
         fn = 0.0
     fmax = xmu * abs(fn)
-    vtx = vrx - vn * nx
-    vty = vry - vn * ny
     if not history:
         # no history: tangential damping capped by Coulomb
+        vtx = vrx - vn * nx
+        vty = vry - vn * ny
         vt = math.sqrt(vtx * vtx + vty * vty)
         ft = gt * vt
         if ft > fmax:
@@ -138,44 +133,36 @@ def dissipative(fel, poly, nx, ny, vrx, vry, vhx, vhy, meff, mrest, coef, histor
         if vt > 0.0:
             return fdamp, -ft * vtx / vt, -ft * vty / vt, sx, sy
         return fdamp, 0.0, 0.0, sx, sy
-    # Cundall-Strack spring: rotate into the current tangent plane (keep |s|);
-    # in 2D that plane is the line t = (-ny, nx), so the rotated spring is
-    # |s| t signed as s.t (one square root, no division; zero if s is normal)
+    # Cundall-Strack spring.  In 2D the tangent plane is the line
+    # t = (-ny, nx): the rotated spring (|s| t signed as s.t, zero if s is
+    # normal), the slip velocity and the tangential force are signed scalars
+    # along t, so a force's size is abs() (no square root) and a Coulomb cap
+    # is min() (no division, no branch: whether a contact slips is
+    # unpredictable, and the test would wait for the end of the law's chain)
+    tx = -ny
+    ty = nx
     s0 = math.sqrt(sx * sx + sy * sy)
     st = sy * nx - sx * ny
-    ws = math.copysign(s0, st) if st != 0.0 else 0.0
-    rx = -ws * ny
-    ry = ws * nx
-    # stored: w = sqrt(poly) xi, so the spring energy is kt |w|^2 / 2 at any
+    w = math.copysign(s0, st) if st != 0.0 else 0.0
+    vt = vrx * tx + vry * ty
+    # stored: w = sqrt(poly) xi, so the spring energy is kt w^2 / 2 at any
     # overlap and the force -kt sqrt(poly) w; hooke: poly = 1, w = xi
     root = math.sqrt(poly)
     if update and coef[HERTZ_SPRING] != 0.0:
-        rx, ry, root = hertz_spring(rx, ry, nx, ny, vhx, vhy, root, fel,
-                                    coef[KN] * poly, coef[HERTZ_SPRING] > 1.0, dt)
+        w, root = hertz_spring(w, nx, ny, vhx, vhy, root, fel, coef[KN] * poly,
+                               coef[HERTZ_SPRING] > 1.0, dt)
     elif update:
-        vhn = vhx * nx + vhy * ny
-        rx += (vhx - vhn * nx) * dt
-        ry += (vhy - vhn * ny) * dt
+        w += (vhx * tx + vhy * ty) * dt
     # the spring alone slips at the Coulomb limit (return mapping onto
     # |kt sqrt(poly) w| = fmax): it never holds more than the limit, whatever the
     # damping coefficient does from one step to the next
-    fsx = -root * kt * rx
-    fsy = -root * kt * ry
-    fs = math.sqrt(fsx * fsx + fsy * fsy)
-    if fs > fmax:
-        scale = fmax / fs
-        fsx *= scale
-        fsy *= scale
-        if update:
-            rx *= scale
-            ry *= scale
-    # spring plus damping, capped as a whole
-    ftx = fsx - poly * gt * vtx
-    fty = fsy - poly * gt * vty
-    ft = math.sqrt(ftx * ftx + fty * fty)
-    if ft > fmax:
-        ftx *= fmax / ft
-        fty *= fmax / ft
+    fs = -root * kt * w
     if update:
-        return fdamp, ftx, fty, rx, ry
-    return fdamp, ftx, fty, sx, sy
+        w *= min(1.0, fmax / abs(fs))      # 1 unless slipping (min(1, nan) is 1)
+    fs = math.copysign(min(abs(fs), fmax), fs)
+    # spring plus damping, capped as a whole
+    ft = fs - poly * gt * vt
+    ft = math.copysign(min(abs(ft), fmax), ft)
+    if update:
+        return fdamp, ft * tx, ft * ty, w * tx, w * ty
+    return fdamp, ft * tx, ft * ty, sx, sy
