@@ -80,8 +80,10 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     phivv[p, q] = 0.0
                     if crossed:
                         continue
-                    phi, fx, fy, crossed = vertex_vertex(a, b, p, q, rsum, rsq, model,
-                                                         kn, sqrt_reff)
+                    touch, crossed, phi, fx, fy = vertex_vertex(a, b, p, q, rsum, rsq,
+                                                                model, kn, sqrt_reff)
+                    if not touch:
+                        continue
                     phivv[p, q] = phi
                     energy -= phi
                     fxp += fx

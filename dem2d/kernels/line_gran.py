@@ -68,18 +68,20 @@ def _crossing(a, b):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def vertex_vertex(a, b, p, q, rsum, rsq, model, kn, sqrt_reff):
-    """Term (a_p, b_q): (phi, fx, fy, coincident), fx fy the force on rod i;
-    zero outside the contact distance."""
+    """Term (a_p, b_q): (touching, coincident, phi, fx, fy), fx fy the force
+    on rod i.  A caller adds the term only if it touches (an end pair rarely
+    does: the branch predicts well, and adding its zeros costs a dozen
+    flops)."""
     dx = a[p, 0] - b[q, 0]
     dy = a[p, 1] - b[q, 1]
     e2 = dx * dx + dy * dy
     if e2 >= rsq:
-        return 0.0, 0.0, 0.0, False
+        return False, False, 0.0, 0.0, 0.0
     if e2 == 0.0:
-        return 0.0, 0.0, 0.0, True
+        return False, True, 0.0, 0.0, 0.0
     e = math.sqrt(e2)
     phi, fel, _ = elastic(rsum - e, model, kn, sqrt_reff)
-    return phi, -fel * dx / e, -fel * dy / e, False
+    return True, False, phi, -fel * dx / e, -fel * dy / e
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -243,8 +245,10 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                     phivv[p, q] = 0.0
                     if crossed:
                         continue
-                    phi, fx, fy, crossed = vertex_vertex(a, b, p, q, rsum, rsq, model,
-                                                         kn, sqrt_reff)
+                    touch, crossed, phi, fx, fy = vertex_vertex(a, b, p, q, rsum, rsq,
+                                                                model, kn, sqrt_reff)
+                    if not touch:
+                        continue
                     phivv[p, q] = phi
                     epair -= phi
                     fxp += fx
