@@ -105,6 +105,25 @@ def vertex_segment(a, b, k, phivv):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def vertex_segments(a, b, phivv, geo):
+    """The four vertex-segment terms' geometry into the rows of ``geo``: the
+    points on rod i, (dx, dy) from rod j's point to it, d^2 and the
+    vertex-vertex energy.  All four before any touch test: whether a term
+    touches is unpredictable, and a mispredicted test would throw away the
+    geometry of the terms after it."""
+    for k in range(4):
+        pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
+        dx = pix - pjx
+        dy = piy - pjy
+        geo[k, 0] = pix
+        geo[k, 1] = piy
+        geo[k, 2] = dx
+        geo[k, 3] = dy
+        geo[k, 4] = dx * dx + dy * dy
+        geo[k, 5] = vvsum
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def term_weight(vvsum, phi):
     """Damping and friction weight of a vertex-segment term, in [0, 1]."""
     w = 1.0 - 0.5 * vvsum / phi
@@ -197,6 +216,7 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
+    geo = np.empty((4, 6))
     out[:4] = 0.0
     noverlap = 0
     maxover = 0.0
@@ -263,13 +283,16 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                                                  sqrt_reff, ri, mi, rmass[j], hi, hj,
                                                  xi, yi, xj, yj)
             # vertex-segment terms
+            vertex_segments(a, b, phivv, geo)
             for k in range(4):
                 if crossed:
                     break
-                pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
-                dx = pix - pjx
-                dy = piy - pjy
-                d2 = dx * dx + dy * dy
+                pix = geo[k, 0]
+                piy = geo[k, 1]
+                dx = geo[k, 2]
+                dy = geo[k, 3]
+                d2 = geo[k, 4]
+                vvsum = geo[k, 5]
                 h = 4 * jj + k
                 if d2 >= rsq:
                     if history:
