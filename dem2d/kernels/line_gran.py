@@ -105,22 +105,54 @@ def vertex_segment(a, b, k, phivv):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _term_row(geo, k, pix, piy, pjx, pjy, vvsum):
+    dx = pix - pjx
+    dy = piy - pjy
+    geo[k, 0] = pix
+    geo[k, 1] = piy
+    geo[k, 2] = dx
+    geo[k, 3] = dy
+    geo[k, 4] = dx * dx + dy * dy
+    geo[k, 5] = vvsum
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def vertex_segments(a, b, phivv, geo):
-    """The four vertex-segment terms' geometry into the rows of ``geo``: the
-    points on rod i, (dx, dy) from rod j's point to it, d^2 and the
-    vertex-vertex energy.  All four before any touch test: whether a term
-    touches is unpredictable, and a mispredicted test would throw away the
-    geometry of the terms after it."""
-    for k in range(4):
-        pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
-        dx = pix - pjx
-        dy = piy - pjy
-        geo[k, 0] = pix
-        geo[k, 1] = piy
-        geo[k, 2] = dx
-        geo[k, 3] = dy
-        geo[k, 4] = dx * dx + dy * dy
-        geo[k, 5] = vvsum
+    """The four vertex-segment terms (as vertex_segment) into the rows of
+    ``geo``: the points on rod i, (dx, dy) from rod j's point to it, d^2 and
+    the vertex-vertex energy.
+
+    All four before any touch test: whether a term touches is unpredictable,
+    and a mispredicted test would throw away the geometry of the terms after
+    it.  The ends are read into scalars once (for the compiler a store to
+    ``geo`` may change ``a``, ``b`` or ``phivv``, so it reloaded them for each
+    term)."""
+    a0x = a[0, 0]
+    a0y = a[0, 1]
+    a1x = a[1, 0]
+    a1y = a[1, 1]
+    b0x = b[0, 0]
+    b0y = b[0, 1]
+    b1x = b[1, 0]
+    b1y = b[1, 1]
+    v00 = phivv[0, 0]
+    v01 = phivv[0, 1]
+    v10 = phivv[1, 0]
+    v11 = phivv[1, 1]
+    ex = a1x - a0x
+    ey = a1y - a0y
+    ea = ex * ex + ey * ey
+    gx = b1x - b0x
+    gy = b1y - b0y
+    eb = gx * gx + gy * gy
+    qx, qy = _closest(a0x, a0y, b0x, b0y, gx, gy, eb)
+    _term_row(geo, 0, a0x, a0y, qx, qy, v00 + v01)
+    qx, qy = _closest(a1x, a1y, b0x, b0y, gx, gy, eb)
+    _term_row(geo, 1, a1x, a1y, qx, qy, v10 + v11)
+    qx, qy = _closest(b0x, b0y, a0x, a0y, ex, ey, ea)
+    _term_row(geo, 2, qx, qy, b0x, b0y, v00 + v10)
+    qx, qy = _closest(b1x, b1y, a0x, a0y, ex, ey, ea)
+    _term_row(geo, 3, qx, qy, b1x, b1y, v01 + v11)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
