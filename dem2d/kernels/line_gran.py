@@ -105,6 +105,12 @@ def vertex_segment(a, b, k, phivv):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def _scalars(m):
+    """The entries of a 2 x 2 array, row by row."""
+    return m[0, 0], m[0, 1], m[1, 0], m[1, 1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def _term_row(geo, k, pix, piy, pjx, pjy, vvsum):
     dx = pix - pjx
     dy = piy - pjy
@@ -127,18 +133,9 @@ def vertex_segments(a, b, phivv, geo):
     it.  The ends are read into scalars once (for the compiler a store to
     ``geo`` may change ``a``, ``b`` or ``phivv``, so it reloaded them for each
     term)."""
-    a0x = a[0, 0]
-    a0y = a[0, 1]
-    a1x = a[1, 0]
-    a1y = a[1, 1]
-    b0x = b[0, 0]
-    b0y = b[0, 1]
-    b1x = b[1, 0]
-    b1y = b[1, 1]
-    v00 = phivv[0, 0]
-    v01 = phivv[0, 1]
-    v10 = phivv[1, 0]
-    v11 = phivv[1, 1]
+    a0x, a0y, a1x, a1y = _scalars(a)
+    b0x, b0y, b1x, b1y = _scalars(b)
+    v00, v01, v10, v11 = _scalars(phivv)
     ex = a1x - a0x
     ey = a1y - a0y
     ea = ex * ex + ey * ey
