@@ -68,18 +68,20 @@ def _crossing(a, b):
 
 @njit(cache=True, error_model="numpy", inline="always")
 def vertex_vertex(a, b, p, q, rsum, rsq, model, kn, sqrt_reff):
-    """Term (a_p, b_q): (phi, fx, fy, coincident), fx fy the force on rod i;
-    zero outside the contact distance."""
+    """Term (a_p, b_q): (touching, coincident, phi, fx, fy), fx fy the force
+    on rod i.  A caller adds the term only if it touches (an end pair rarely
+    does: the branch predicts well, and adding its zeros costs a dozen
+    flops)."""
     dx = a[p, 0] - b[q, 0]
     dy = a[p, 1] - b[q, 1]
     e2 = dx * dx + dy * dy
     if e2 >= rsq:
-        return 0.0, 0.0, 0.0, False
+        return False, False, 0.0, 0.0, 0.0
     if e2 == 0.0:
-        return 0.0, 0.0, 0.0, True
+        return False, True, 0.0, 0.0, 0.0
     e = math.sqrt(e2)
     phi, fel, _ = elastic(rsum - e, model, kn, sqrt_reff)
-    return phi, -fel * dx / e, -fel * dy / e, False
+    return True, False, phi, -fel * dx / e, -fel * dy / e
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -100,6 +102,54 @@ def vertex_segment(a, b, k, phivv):
     ey = a[1, 1] - a[0, 1]
     qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey, ex * ex + ey * ey)
     return qx, qy, px, py, phivv[0, k - 2] + phivv[1, k - 2]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _scalars(m):
+    """The entries of a 2 x 2 array, row by row."""
+    return m[0, 0], m[0, 1], m[1, 0], m[1, 1]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _term_row(geo, k, pix, piy, pjx, pjy, vvsum):
+    dx = pix - pjx
+    dy = piy - pjy
+    geo[k, 0] = pix
+    geo[k, 1] = piy
+    geo[k, 2] = dx
+    geo[k, 3] = dy
+    geo[k, 4] = dx * dx + dy * dy
+    geo[k, 5] = vvsum
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def vertex_segments(a, b, phivv, geo):
+    """The four vertex-segment terms (as vertex_segment) into the rows of
+    ``geo``: the points on rod i, (dx, dy) from rod j's point to it, d^2 and
+    the vertex-vertex energy.
+
+    All four before any touch test: whether a term touches is unpredictable,
+    and a mispredicted test would throw away the geometry of the terms after
+    it.  The ends are read into scalars once (for the compiler a store to
+    ``geo`` may change ``a``, ``b`` or ``phivv``, so it reloaded them for each
+    term)."""
+    a0x, a0y, a1x, a1y = _scalars(a)
+    b0x, b0y, b1x, b1y = _scalars(b)
+    v00, v01, v10, v11 = _scalars(phivv)
+    ex = a1x - a0x
+    ey = a1y - a0y
+    ea = ex * ex + ey * ey
+    gx = b1x - b0x
+    gy = b1y - b0y
+    eb = gx * gx + gy * gy
+    qx, qy = _closest(a0x, a0y, b0x, b0y, gx, gy, eb)
+    _term_row(geo, 0, a0x, a0y, qx, qy, v00 + v01)
+    qx, qy = _closest(a1x, a1y, b0x, b0y, gx, gy, eb)
+    _term_row(geo, 1, a1x, a1y, qx, qy, v10 + v11)
+    qx, qy = _closest(b0x, b0y, a0x, a0y, ex, ey, ea)
+    _term_row(geo, 2, qx, qy, b0x, b0y, v00 + v10)
+    qx, qy = _closest(b1x, b1y, a0x, a0y, ex, ey, ea)
+    _term_row(geo, 3, qx, qy, b1x, b1y, v01 + v11)
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -195,6 +245,7 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
+    geo = np.empty((4, 6))
     out[:4] = 0.0
     noverlap = 0
     maxover = 0.0
@@ -243,8 +294,10 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                     phivv[p, q] = 0.0
                     if crossed:
                         continue
-                    phi, fx, fy, crossed = vertex_vertex(a, b, p, q, rsum, rsq, model,
-                                                         kn, sqrt_reff)
+                    touch, crossed, phi, fx, fy = vertex_vertex(a, b, p, q, rsum, rsq,
+                                                                model, kn, sqrt_reff)
+                    if not touch:
+                        continue
                     phivv[p, q] = phi
                     epair -= phi
                     fxp += fx
@@ -259,13 +312,16 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                                                  sqrt_reff, ri, mi, rmass[j], hi, hj,
                                                  xi, yi, xj, yj)
             # vertex-segment terms
+            vertex_segments(a, b, phivv, geo)
             for k in range(4):
                 if crossed:
                     break
-                pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
-                dx = pix - pjx
-                dy = piy - pjy
-                d2 = dx * dx + dy * dy
+                pix = geo[k, 0]
+                piy = geo[k, 1]
+                dx = geo[k, 2]
+                dy = geo[k, 3]
+                d2 = geo[k, 4]
+                vvsum = geo[k, 5]
                 h = 4 * jj + k
                 if d2 >= rsq:
                     if history:
