@@ -16,7 +16,8 @@ from numba import njit
 
 from .gran_contact import KN, XMU, ZETA, dissipative, elastic
 from .line_gran import (DEEP, _crossing, _ends, collision_stiffness, contact_motion,
-                        pair_constants, term_weight, vertex_segment, vertex_vertex)
+                        pair_constants, term_weight, vertex_segment, vertex_segments,
+                        vertex_vertex)
 
 COLUMNS = ("id1", "id2", "type1", "type2", "x", "y", "nx", "ny", "fn", "ft", "fx",
            "fy", "overlap", "slide", "power", "energy", "x1", "y1", "x2", "y2")
@@ -44,6 +45,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
     a = np.empty((2, 2))
     b = np.empty((2, 2))
     phivv = np.empty((2, 2))
+    geo = np.empty((4, 6))
     m = 0
     for i in range(nlocal):
         if not (mask[i] & groupbit):
@@ -88,12 +90,13 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
                     energy -= phi
                     fxp += fx
                     fyp += fy
+            vertex_segments(a, b, phivv, geo)
             ksum = 0.0
             mcol = meff
             if coef[ZETA] != 0.0 and not crossed:
-                ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
-                                                 sqrt_reff, ri, mi, rmass[j],
-                                                 ends[i, 4], ends[j, 4], xi, yi, xj, yj)
+                ksum, mcol = collision_stiffness(geo, rsum, rsq, model, kn, sqrt_reff,
+                                                 ri, mi, rmass[j], ends[i, 4], ends[j, 4],
+                                                 xi, yi, xj, yj)
             nterm = 0
             wsum = 0.0
             cxs = 0.0
@@ -106,10 +109,7 @@ def contacts(x, v, omega, ends, atype, rmass, tag, mask, groupbit, nlocal, neigh
             for k in range(4):
                 if crossed:
                     break
-                pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
-                dx = pix - pjx
-                dy = piy - pjy
-                d2 = dx * dx + dy * dy
+                pix, piy, dx, dy, d2, vvsum = vertex_segment(geo, k)
                 if d2 >= rsq:
                     continue
                 if d2 < DEEP * DEEP * rsq:

@@ -85,26 +85,6 @@ def vertex_vertex(a, b, p, q, rsum, rsq, model, kn, sqrt_reff):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def vertex_segment(a, b, k, phivv):
-    """Term k (0, 1: vertex a_k on segment B; 2, 3: vertex b_(k-2) on segment A):
-    (pix, piy, pjx, pjy, vvsum), its points on rod i and on rod j and the
-    energy of the two vertex-vertex terms of its vertex."""
-    if k < 2:
-        px = a[k, 0]
-        py = a[k, 1]
-        ex = b[1, 0] - b[0, 0]
-        ey = b[1, 1] - b[0, 1]
-        qx, qy = _closest(px, py, b[0, 0], b[0, 1], ex, ey, ex * ex + ey * ey)
-        return px, py, qx, qy, phivv[k, 0] + phivv[k, 1]
-    px = b[k - 2, 0]
-    py = b[k - 2, 1]
-    ex = a[1, 0] - a[0, 0]
-    ey = a[1, 1] - a[0, 1]
-    qx, qy = _closest(px, py, a[0, 0], a[0, 1], ex, ey, ex * ex + ey * ey)
-    return qx, qy, px, py, phivv[0, k - 2] + phivv[1, k - 2]
-
-
-@njit(cache=True, error_model="numpy", inline="always")
 def _scalars(m):
     """The entries of a 2 x 2 array, row by row."""
     return m[0, 0], m[0, 1], m[1, 0], m[1, 1]
@@ -123,10 +103,17 @@ def _term_row(geo, k, pix, piy, pjx, pjy, vvsum):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
+def vertex_segment(geo, k):
+    """Row k of vertex_segments(): (pix, piy, dx, dy, d2, vvsum)."""
+    return geo[k, 0], geo[k, 1], geo[k, 2], geo[k, 3], geo[k, 4], geo[k, 5]
+
+
+@njit(cache=True, error_model="numpy", inline="always")
 def vertex_segments(a, b, phivv, geo):
-    """The four vertex-segment terms (as vertex_segment) into the rows of
-    ``geo``: the points on rod i, (dx, dy) from rod j's point to it, d^2 and
-    the vertex-vertex energy.
+    """The four vertex-segment terms into the rows k of ``geo`` (k = 0, 1:
+    vertex a_k on segment B; 2, 3: vertex b_(k-2) on segment A): the term's
+    point on rod i, (dx, dy) from its point on rod j to it, d^2 and the
+    energy of the two vertex-vertex terms of its vertex.
 
     All four before any touch test: whether a term touches is unpredictable,
     and a mispredicted test would throw away the geometry of the terms after
@@ -179,21 +166,19 @@ def contact_motion(pix, piy, nx, ny, ri, delta, v, omega, i, j, xi, yi, xj, yj):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def collision_stiffness(a, b, phivv, rsum, rsq, model, kn, sqrt_reff, ri, mi, mj,
+def collision_stiffness(geo, rsum, rsq, model, kn, sqrt_reff, ri, mi, mj,
                         hi, hj, xi, yi, xj, yj):
     """(K, M) of a touching pair for restitution input: the weighted stiffness
-    sum of its vertex-segment terms and its effective mass at their
-    stiffness-weighted centre and normal (kernels/restitution.py)."""
+    sum of its vertex-segment terms (``geo``: vertex_segments()) and its
+    effective mass at their stiffness-weighted centre and normal
+    (kernels/restitution.py)."""
     ksum = 0.0
     cxs = 0.0
     cys = 0.0
     nxs = 0.0
     nys = 0.0
     for k in range(4):
-        pix, piy, pjx, pjy, vvsum = vertex_segment(a, b, k, phivv)
-        dx = pix - pjx
-        dy = piy - pjy
-        d2 = dx * dx + dy * dy
+        pix, piy, dx, dy, d2, vvsum = vertex_segment(geo, k)
         if d2 >= rsq or d2 < DEEP * DEEP * rsq:
             continue
         d = math.sqrt(d2)
@@ -304,24 +289,18 @@ def compute(x, v, omega, vd, wd, f, torque, ends, atype, rmass, tag,
                     fyp += fy
                     tqi += (a[p, 0] - xi) * fy - (a[p, 1] - yi) * fx
                     tqj -= (b[q, 0] - xj) * fy - (b[q, 1] - yj) * fx
-            # restitution input: the pair's collision stiffness and mass
+            # vertex-segment terms (their geometry also serves restitution input:
+            # the pair's collision stiffness and mass)
+            vertex_segments(a, b, phivv, geo)
             ksum = 0.0
             mcol = meff
             if coef[ZETA] != 0.0 and not crossed:
-                ksum, mcol = collision_stiffness(a, b, phivv, rsum, rsq, model, kn,
-                                                 sqrt_reff, ri, mi, rmass[j], hi, hj,
-                                                 xi, yi, xj, yj)
-            # vertex-segment terms
-            vertex_segments(a, b, phivv, geo)
+                ksum, mcol = collision_stiffness(geo, rsum, rsq, model, kn, sqrt_reff,
+                                                 ri, mi, rmass[j], hi, hj, xi, yi, xj, yj)
             for k in range(4):
                 if crossed:
                     break
-                pix = geo[k, 0]
-                piy = geo[k, 1]
-                dx = geo[k, 2]
-                dy = geo[k, 3]
-                d2 = geo[k, 4]
-                vvsum = geo[k, 5]
+                pix, piy, dx, dy, d2, vvsum = vertex_segment(geo, k)
                 h = 4 * jj + k
                 if d2 >= rsq:
                     if history:
